@@ -1,0 +1,54 @@
+cmake_minimum_required(VERSION 3.20)
+project(dragonfire VERSION 0.1.0 LANGUAGES C CXX)
+
+# Options ---------------------------------------------------------------------
+option(DRAGONFIRE_WITH_OPENMP "Build the OpenMP backend" ON)
+option(DRAGONFIRE_WITH_OPENCL "Build the OpenCL backend" ON)
+option(DRAGONFIRE_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(DRAGONFIRE_BUILD_BENCH "Build the Google Benchmark suites" ON)
+option(DRAGONFIRE_NATIVE "Tune for the build machine (-march=native); off keeps the binary portable" OFF)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+# The serial reference and every CPU backend must round identically to the
+# OpenCL kernels (which disable contraction with FP_CONTRACT OFF): no fused
+# multiply-add contraction anywhere, so results can be compared bit for bit.
+add_compile_options(-ffp-contract=off -Wall -Wextra)
+if(DRAGONFIRE_NATIVE)
+  add_compile_options(-march=native -mtune=sapphirerapids -mprefer-vector-width=512)
+endif()
+
+# Dependencies (all from Debian's archive) ----------------------------------------
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(glm REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
+if(DRAGONFIRE_WITH_OPENMP)
+  find_package(OpenMP REQUIRED)
+endif()
+if(DRAGONFIRE_WITH_OPENCL)
+  find_package(OpenCL REQUIRED)
+endif()
+
+if(DRAGONFIRE_BUILD_TESTS)
+  enable_testing()
+endif()
+
+add_subdirectory(core)
+add_subdirectory(backends)
+add_subdirectory(cli)
+
+if(DRAGONFIRE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  add_subdirectory(tests)
+endif()
+if(DRAGONFIRE_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,17 @@
+# One library with every compiled-in backend and the registry that names them.
+add_library(dragonfire STATIC registry.cpp serial/serial_backend.cpp)
+if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/serial/splat.cpp)
+  target_sources(dragonfire PRIVATE serial/splat.cpp)
+endif()
+target_link_libraries(dragonfire PUBLIC dragonfire_core)
+
+if(DRAGONFIRE_WITH_OPENMP AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/openmp/CMakeLists.txt)
+  add_subdirectory(openmp)
+  target_link_libraries(dragonfire PUBLIC dragonfire_openmp)
+  target_compile_definitions(dragonfire PUBLIC DRAGONFIRE_WITH_OPENMP=1)
+endif()
+if(DRAGONFIRE_WITH_OPENCL AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/opencl/CMakeLists.txt)
+  add_subdirectory(opencl)
+  target_link_libraries(dragonfire PUBLIC dragonfire_opencl)
+  target_compile_definitions(dragonfire PUBLIC DRAGONFIRE_WITH_OPENCL=1)
+endif()

@@ -1,0 +1,49 @@
+#include "backends/serial/serial_backend.h"
+
+#include "kernels/df_fire.h"
+#include "kernels/df_integrate.h"
+
+namespace dragonfire {
+namespace {
+
+class SerialBackend final : public Backend {
+public:
+    std::string name() const override { return "serial"; }
+    std::string description() const override { return "serial reference, one thread"; }
+
+    void integrate(const PointArrays& p, const df_integrate_params& params,
+                   std::span<const df_wind> winds) override
+    {
+        for (std::size_t i = 0; i < p.count; ++i) {
+            df_integrate_point(&p.x[i], &p.y[i], &p.z[i], &p.temperature[i], &p.age[i], p.vx[i], p.vy[i],
+                               p.vz[i], p.spline_id[i], p.point_id[i], &params, winds.data());
+        }
+    }
+
+    void generate_fire(const FireRequest& request, FireParticles& out) override
+    {
+        std::size_t total = 0;
+        for (const df_fire_spline& s : request.splines) total += s.candidates;
+        out.resize(total);  // upper bound; trimmed below (capacity is kept)
+        std::size_t n = 0;
+        for (const df_fire_spline& s : request.splines) {
+            for (df_u32 c = 0; c < s.candidates; ++c) {
+                const df_i32 ok = df_fire_candidate(request.tables.data(), request.profiles.data(), &s, c, &out.x[n],
+                                                    &out.y[n], &out.z[n], &out.temperature[n], &out.age[n]);
+                n += static_cast<std::size_t>(ok);
+            }
+        }
+        out.resize(n);
+    }
+
+    void splat(const FireParticles& particles, const df_render_params& params, Image& image) override
+    {
+        splat_serial(particles, params, image);
+    }
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_serial_backend() { return std::make_unique<SerialBackend>(); }
+
+}  // namespace dragonfire

@@ -1,0 +1,16 @@
+// The serial reference backend: plain loops over the shared loop bodies in
+// kernels/df_*.h. Every other backend is tested against it.
+#pragma once
+
+#include "core/backend.h"
+
+#include <memory>
+
+namespace dragonfire {
+
+std::unique_ptr<Backend> make_serial_backend();
+
+// The reference splat, also used by tests of other backends' splatting.
+void splat_serial(const FireParticles& particles, const df_render_params& params, Image& image);
+
+}  // namespace dragonfire

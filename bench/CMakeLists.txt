@@ -1,0 +1,12 @@
+# Google Benchmark suites: every operation on every compiled-in backend.
+set(DRAGONFIRE_BENCH_SOURCES bench_fire.cpp bench_integrate.cpp bench_splat.cpp bench_step.cpp bench_main.cpp)
+set(_bench_existing "")
+foreach(src IN LISTS DRAGONFIRE_BENCH_SOURCES)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    list(APPEND _bench_existing ${src})
+  endif()
+endforeach()
+if(_bench_existing)
+  add_executable(dragonfire_bench ${_bench_existing})
+  target_link_libraries(dragonfire_bench PRIVATE dragonfire benchmark::benchmark)
+endif()

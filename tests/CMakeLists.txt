@@ -1,0 +1,38 @@
+include(GoogleTest)
+
+# One runner for every GoogleTest file (listed explicitly, no globbing).
+set(DRAGONFIRE_TEST_SOURCES
+  test_animated.cpp
+  test_arc_table.cpp
+  test_backend_equivalence.cpp
+  test_catmull_rom.cpp
+  test_cli.cpp
+  test_determinism.cpp
+  test_dynamics.cpp
+  test_fire.cpp
+  test_math.cpp
+  test_opencl.cpp
+  test_outputs.cpp
+  test_render.cpp
+  test_rng.cpp
+  test_scene_validation.cpp
+  test_separation.cpp
+  test_simulation.cpp
+  test_wind.cpp
+)
+set(_tests_existing "")
+foreach(src IN LISTS DRAGONFIRE_TEST_SOURCES)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
+    list(APPEND _tests_existing ${src})
+  endif()
+endforeach()
+add_executable(dragonfire_tests ${_tests_existing})
+target_link_libraries(dragonfire_tests PRIVATE dragonfire GTest::gtest GTest::gtest_main)
+target_compile_definitions(dragonfire_tests PRIVATE
+  DRAGONFIRE_CLI="$<TARGET_FILE:dragonfire_cli>"
+  DRAGONFIRE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(dragonfire_tests dragonfire_cli)
+gtest_discover_tests(dragonfire_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+
+# Tests that are not GoogleTest (e.g. the OpenCL C syntax check).
+include(${CMAKE_CURRENT_SOURCE_DIR}/opencl_syntax.cmake OPTIONAL)
