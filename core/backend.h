@@ -77,6 +77,7 @@ public:
 struct BackendOptions {
     int threads = 0;             // 0: all hardware threads (OpenMP)
     std::string device;          // OpenCL: index or name substring; empty: first GPU, else first device
+    bool relaxed_math = false;   // OpenCL: opt in to -cl-fast-relaxed-math (breaks equivalence with serial)
 };
 
 }  // namespace dragonfire
