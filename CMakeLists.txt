@@ -27,6 +27,17 @@ endif()
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(glm REQUIRED)
 find_package(OpenImageIO REQUIRED)
+# Debian's OpenImageIO config lists /usr/include/opencv4 even when OpenCV's
+# headers are not installed (we do not use them); drop include paths that do
+# not exist instead of pulling in OpenCV.
+get_target_property(_oiio_includes OpenImageIO::OpenImageIO INTERFACE_INCLUDE_DIRECTORIES)
+set(_oiio_existing "")
+foreach(dir IN LISTS _oiio_includes)
+  if(EXISTS "${dir}")
+    list(APPEND _oiio_existing "${dir}")
+  endif()
+endforeach()
+set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_existing}")
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
 if(DRAGONFIRE_WITH_OPENMP)

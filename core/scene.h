@@ -23,12 +23,12 @@ struct DynamicsSettings {
     AnimatedFloat thermal_expansion{3.4e-3f};  // beta_t, 1/K
     AnimatedFloat ambient_temperature{300.0f}; // T0, K
     AnimatedFloat gravity{9.81f};           // |g|, m/s^2 (acts along -Y; buoyancy along +Y)
-    AnimatedFloat diffusion{2.0e-5f};       // Brownian amplitude, m/(s^0.5 K)
+    AnimatedFloat diffusion{1.0e-5f};       // Brownian amplitude, m/(s^0.5 K)
     AnimatedFloat start_temperature{1500.0f};  // K
     AnimatedFloat start_age{0.1f};          // s
-    AnimatedFloat cooling{800.0f};          // c, K/s
+    AnimatedFloat cooling{1000.0f};          // c, K/s
     AnimatedFloat aging{1.0f};              // a, s/s
-    AnimatedFloat max_age{0.9f};            // t_max, s
+    AnimatedFloat max_age{0.5f};            // t_max, s
 };
 
 // Base splines (section 4.3, table 5.2).

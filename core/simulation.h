@@ -4,6 +4,7 @@
 #pragma once
 
 #include "core/backend.h"
+#include "core/catmull_rom.h"
 #include "core/fire_particles.h"
 #include "core/image.h"
 #include "core/scene.h"
@@ -53,6 +54,8 @@ public:
     const std::vector<Spline>& splines() const { return splines_; }
 
 private:
+    double frame_dt() const;
+    glm::vec3 emitter_velocity(const EmitterSettings& emitter, double t) const;
     void emit(double t);
     void integrate(double t);
     void resample(double t);
@@ -64,9 +67,17 @@ private:
     Backend& backend_;
     int frames_done_ = 0;
     std::uint32_t next_spline_id_ = 0;
+    // Attached splines come first (fixed, emitter by emitter), plumes after.
     std::vector<Spline> splines_;
-    std::vector<double> separation_clock_;  // per emitter: time until its next breakaway test
+    std::size_t attached_count_ = 0;
+    // Per attached spline: time since the last breakaway test, tests so far
+    // (keys their random numbers) and mean control-point speed |Vc|.
+    std::vector<double> separation_clock_;
+    std::vector<std::uint32_t> separation_tests_;
+    std::vector<float> mean_speed_;
+    std::vector<float> lengths_;  // per spline, arc length from this frame's table
     int separations_this_frame_ = 0;
+    ResampleScratch scratch_;
 
     // Flat buffers reused every frame (no per-step allocation once warm).
     std::vector<float> px_, py_, pz_, pt_, pa_, pvx_, pvy_, pvz_;
