@@ -271,9 +271,10 @@ void Simulation::separate_and_retire(double t)
             const BreakawayDraws draw = breakaway_draws(scene_.seed, s.id, separation_tests_[si]++);
             if (draw.test >= breakaway_probability(h, mean_speed_[si], f, hp, hi, hmax)) continue;
             const double mu = cut_height_mean(hp, hi), sigma = cut_height_sigma(hp, hi);
-            // A cut drawn outside the flame is clamped into [H_p, 0.98 h]:
-            // the breakaway happens, the plume is never empty.
-            const double cut = std::clamp(mu + sigma * draw.normal, hp, 0.98 * h);
+            // A cut drawn outside the flame is clamped into [H_p, 0.98 h] (the
+            // breakaway happens, the plume is never empty) and never leaves
+            // more than H_max standing: H_max is the flame's height limit.
+            const double cut = std::clamp(mu + sigma * draw.normal, hp, std::min(0.98 * h, hmax));
             if (cut <= 0.0) continue;
             Spline plume = split_spline(s, static_cast<float>(cut), tension, samples);
             ++separations_this_frame_;
