@@ -16,9 +16,12 @@ void write_atomically(const std::filesystem::path& target,
     static std::atomic<unsigned> counter{0};
     // Same folder, so the rename cannot cross file systems; keep the extension
     // so writers that pick a format by extension still see it.
+    std::string name = ".";
+    name += target.stem().string();
+    name += ".tmp" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+    name += target.extension().string();
     std::filesystem::path tmp = target;
-    tmp.replace_filename("." + target.stem().string() + ".tmp" + std::to_string(::getpid()) + "_" +
-                         std::to_string(counter++) + target.extension().string());
+    tmp.replace_filename(name);
     try {
         write(tmp);
         std::filesystem::rename(tmp, target);

@@ -1,0 +1,208 @@
+/* Particle splatting (thesis 4.8): the per-particle and per-pixel loop bodies
+ * shared by every backend. A particle is a camera-facing soft disc; fire is
+ * emissive, so discs add (order-independent) and alpha accumulates coverage.
+ *
+ * Determinism: each particle's contribution to a pixel is quantized once to
+ * unsigned fixed point and added as an integer, so serial loops, per-thread
+ * buffers merged in any order and device atomics give bit-identical sums.
+ * The code uses only +, -, *, conversions, selects and bit casts (no
+ * division, sqrt, floor or library exp), which round identically on the host
+ * and on any OpenCL device when contraction is off.
+ *
+ * Use: df_splat_prepare once per particle; where it returns 1, for every pixel
+ * in [x0, x1] x [y0, y1] add df_splat_weight's four increments to that pixel's
+ * df_u32 RGBA accumulator (wrap-free, see DF_SPLAT_SCALE); then
+ * df_splat_finish turns each pixel's sums into the float RGBA of core/image.h. */
+#ifndef DF_SPLAT_H
+#define DF_SPLAT_H
+#include "df_render.h"
+
+/* Fixed point: one unit of accumulated value is DF_SPLAT_SCALE counts. Every
+ * single contribution is clamped to [0, 1] before quantization, i.e. at most
+ * DF_SPLAT_SCALE counts, so a pixel channel can take 2^32 / 4096 = 1,048,576
+ * full-strength contributions before it wraps. Realistic worst cases stay
+ * below ~10^4 (the sum is the projected particle area per pixel, independent
+ * of distance); the tone curve is already saturated at a sum of ~17/exposure. */
+#define DF_SPLAT_SCALE 4096.0f
+#define DF_SPLAT_INV_SCALE 0.000244140625f /* 1 / 4096, exact */
+
+/* Beyond this depth a particle covers nothing (keeps the reciprocal in range). */
+#define DF_SPLAT_FAR 1.0e30f
+
+/* One particle, prepared for its pixels. Screen coordinates are in pixels
+ * from the top-left corner, x right, y down; pixel (i, j) has its centre at
+ * (i + 0.5, j + 0.5). */
+typedef struct {
+    float sx, sy;        /* centre of the disc */
+    float radius;        /* footprint radius r, px (clamped) */
+    float inv_radius2;   /* 1 / r^2 */
+    float peak[4];       /* RGBA increments at the centre, in counts (value * DF_SPLAT_SCALE), premultiplied */
+    df_i32 x0, y0, x1, y1; /* inclusive pixel bounds, inside the image */
+} df_splat_particle;
+
+/* Blackbody-like ramp keys at t = 0, 1/4, 1/2, 3/4, 1: red, red-orange,
+ * orange, yellow, near white. Red is 1 throughout, so the ramp changes hue
+ * only and all brightness change with temperature comes from darkening. */
+DF_CONSTANT float df_splat_ramp_keys[15] = {
+    1.0f, 0.08f, 0.0f,
+    1.0f, 0.30f, 0.03f,
+    1.0f, 0.55f, 0.10f,
+    1.0f, 0.80f, 0.35f,
+    1.0f, 0.95f, 0.80f,
+};
+
+/* 1 / x for x in [1e-30, 1e30]: a bit-trick guess and three Newton steps
+ * (relative error ~1e-7, identical everywhere, unlike OpenCL's divide). */
+DF_INLINE float df_splat_rcp(float x)
+{
+    float r = DF_AS_FLOAT(0x7ef311c3u - DF_AS_UINT(x));
+    r = r * (2.0f - x * r);
+    r = r * (2.0f - x * r);
+    r = r * (2.0f - x * r);
+    return r;
+}
+
+/* floor(v) as an integer for |v| < 2^31: truncate, then step down where
+ * truncation went up (negative non-integers). Plain x86-64 builds turn floorf
+ * into a library call; this stays inline and vectorizable. */
+DF_INLINE df_i32 df_splat_floor_i(float v)
+{
+    df_i32 i = (df_i32)v;
+    return (float)i > v ? i - 1 : i;
+}
+
+/* exp(-x) for x in [0, 87] (Cephes expf: Cody-Waite reduction by ln 2, then a
+ * degree-6 polynomial; the power of two is built from its bits). */
+DF_INLINE float df_splat_exp_neg(float x)
+{
+    float v = -x;
+    df_i32 ki = df_splat_floor_i(v * 1.44269504088896341f + 0.5f);
+    float k = (float)ki;
+    float r = v - k * 0.693359375f;
+    r = r - k * -2.12194440e-4f;
+    float z = r * r;
+    float p = ((((( 1.9875691500e-4f * r + 1.3981999507e-3f) * r + 8.3334519073e-3f) * r
+              + 4.1665795894e-2f) * r + 1.6666665459e-1f) * r + 5.0000001201e-1f) * z;
+    p = (p + r) + 1.0f;
+    df_u32 bits = ((df_u32)(ki + 127)) << 23;
+    return p * DF_AS_FLOAT(bits);
+}
+
+/* The soft tone curve 1 - exp(-x): linear near 0, approaches 1 without
+ * clipping. NaN and negative inputs give 0. */
+DF_INLINE float df_splat_tone(float x)
+{
+    return 1.0f - df_splat_exp_neg(df_clampf(x, 0.0f, 87.0f));
+}
+
+/* Colour of temperature fraction t in [0, 1] (linear light). */
+DF_INLINE void df_splat_ramp(float t, float* r, float* g, float* b)
+{
+    float s = t * 4.0f;
+    df_i32 i = df_clampi((df_i32)s, 0, 3);
+    float f = s - (float)i;
+    DF_CONSTANT float* k = df_splat_ramp_keys + i * 3;
+    *r = k[0] + (k[3] - k[0]) * f;
+    *g = k[1] + (k[4] - k[1]) * f;
+    *b = k[2] + (k[5] - k[2]) * f;
+}
+
+/* Projects and shades one particle. Returns 0 (and leaves *s undefined) when
+ * it contributes nothing: non-finite position, nearer than the near plane,
+ * off-screen, or so transparent that every increment rounds to 0. */
+DF_INLINE df_i32 df_splat_prepare(float x, float y, float z, float temperature, float age,
+                                  const df_render_params* p, df_splat_particle* s)
+{
+    const df_camera* c = &p->camera;
+    if (c->width <= 0 || c->height <= 0) return 0;
+    float vx = x - c->position[0];
+    float vy = y - c->position[1];
+    float vz = z - c->position[2];
+    float xc = vx * c->right[0] + vy * c->right[1] + vz * c->right[2];
+    float yc = vx * c->up[0] + vy * c->up[1] + vz * c->up[2];
+    float zc = vx * c->forward[0] + vy * c->forward[1] + vz * c->forward[2];
+    float sum = xc + yc + zc;
+    if (!((sum - sum) == 0.0f)) return 0; /* NaN or Inf somewhere */
+    if (!(zc >= p->near_plane) || zc > DF_SPLAT_FAR) return 0;
+
+    float inv_z = df_splat_rcp(zc);
+    float width = (float)c->width;
+    float height = (float)c->height;
+    float sx = width * 0.5f + (c->focal_px * xc) * inv_z;
+    float sy = height * 0.5f - (c->focal_px * yc) * inv_z;
+    float true_radius = p->radius_scale_px * inv_z;
+    float r = df_clampf(true_radius, p->min_radius_px, p->max_radius_px);
+    if (!(sx + r > 0.0f) || !(sx - r < width) || !(sy + r > 0.0f) || !(sy - r < height)) return 0;
+
+    /* A disc widened to the minimum radius keeps the energy of its true size,
+     * so distant particles fade instead of growing; a disc capped at the
+     * maximum radius keeps full brightness. */
+    float k = true_radius * p->inv_min_radius_px;
+    float amplitude = df_minf(k * k, 1.0f);
+
+    float t = df_clampf((temperature - p->ambient_temperature) * p->inv_temperature_range + p->temperature_bias,
+                        0.0f, 1.0f);
+    float cr, cg, cb;
+    df_splat_ramp(t, &cr, &cg, &cb);
+    float dark = p->darkening ? t : 1.0f;
+    float alpha = p->alpha_by_age ? df_clampf(1.0f - age * p->inv_max_age, 0.0f, 1.0f) : 1.0f;
+    float coverage = df_clampf(alpha * amplitude, 0.0f, 1.0f);
+    float a = coverage * DF_SPLAT_SCALE;
+    /* Colour never exceeds alpha here, so alpha < 0.5 counts means every
+     * increment of every pixel rounds to 0: skipping changes nothing. */
+    if (!(a >= 0.5f)) return 0;
+    float e = a * dark;
+    s->peak[0] = df_clampf(cr * e, 0.0f, DF_SPLAT_SCALE);
+    s->peak[1] = df_clampf(cg * e, 0.0f, DF_SPLAT_SCALE);
+    s->peak[2] = df_clampf(cb * e, 0.0f, DF_SPLAT_SCALE);
+    s->peak[3] = a;
+
+    s->sx = sx;
+    s->sy = sy;
+    s->radius = r;
+    s->inv_radius2 = df_splat_rcp(r * r);
+    /* Pixel i can be covered only if |i + 0.5 - sx| < r. */
+    s->x0 = df_clampi(df_splat_floor_i(sx - r - 0.5f) + 1, 0, c->width - 1);
+    s->x1 = df_clampi(df_splat_floor_i(sx + r - 0.5f), 0, c->width - 1);
+    s->y0 = df_clampi(df_splat_floor_i(sy - r - 0.5f) + 1, 0, c->height - 1);
+    s->y1 = df_clampi(df_splat_floor_i(sy + r - 0.5f), 0, c->height - 1);
+    return s->x0 <= s->x1 && s->y0 <= s->y1;
+}
+
+/* Falloff at pixel (px, py): (1 - d^2/r^2)^2 inside the disc, 0 outside. Its
+ * integral over the disc is pi r^2 / 3. */
+DF_INLINE float df_splat_falloff(df_i32 px, df_i32 py, const df_splat_particle* s)
+{
+    float dx = ((float)px + 0.5f) - s->sx;
+    float dy = ((float)py + 0.5f) - s->sy;
+    float u = df_maxf(1.0f - (dx * dx + dy * dy) * s->inv_radius2, 0.0f);
+    return u * u;
+}
+
+/* The fixed-point RGBA increments of one prepared particle at pixel (px, py),
+ * each at most DF_SPLAT_SCALE. Returns 1 when the pixel is inside the disc. */
+DF_INLINE df_i32 df_splat_weight(df_i32 px, df_i32 py, const df_splat_particle* s, df_u32* increment)
+{
+    float w = df_splat_falloff(px, py, s);
+    /* Values lie in [0.5, DF_SPLAT_SCALE + 0.5]: the signed conversion is exact
+     * and, unlike float -> unsigned, a single vectorizable instruction. */
+    increment[0] = (df_u32)(df_i32)(w * s->peak[0] + 0.5f);
+    increment[1] = (df_u32)(df_i32)(w * s->peak[1] + 0.5f);
+    increment[2] = (df_u32)(df_i32)(w * s->peak[2] + 0.5f);
+    increment[3] = (df_u32)(df_i32)(w * s->peak[3] + 0.5f);
+    return w > 0.0f;
+}
+
+/* One pixel's accumulated counts -> linear-light, premultiplied float RGBA:
+ * colour 1 - exp(-exposure * sum), alpha 1 - exp(-sum) (coverage adds like
+ * optical depth). Zero sums give exactly 0; the result is always in [0, 1]. */
+DF_INLINE void df_splat_finish(df_u32 r, df_u32 g, df_u32 b, df_u32 a, const df_render_params* p, float* rgba)
+{
+    float gain = p->exposure * DF_SPLAT_INV_SCALE;
+    rgba[0] = df_splat_tone((float)r * gain);
+    rgba[1] = df_splat_tone((float)g * gain);
+    rgba[2] = df_splat_tone((float)b * gain);
+    rgba[3] = df_splat_tone((float)a * DF_SPLAT_INV_SCALE);
+}
+
+#endif
