@@ -1,4 +1,18 @@
+# The commands live in a library so tests can link them; main.cpp only wires
+# them to the command line.
+add_library(dragonfire_cli_commands STATIC
+  devices_command.cpp
+  diagnostics.cpp
+  interrupt.cpp
+  output_layout.cpp
+  progress.cpp
+  scene_loading.cpp
+  simulate_command.cpp
+  validate_command.cpp
+)
+target_link_libraries(dragonfire_cli_commands PUBLIC dragonfire CLI11::CLI11)
+
 add_executable(dragonfire_cli main.cpp)
 set_target_properties(dragonfire_cli PROPERTIES OUTPUT_NAME dragonfire)
-target_link_libraries(dragonfire_cli PRIVATE dragonfire CLI11::CLI11)
+target_link_libraries(dragonfire_cli PRIVATE dragonfire_cli_commands)
 install(TARGETS dragonfire_cli RUNTIME DESTINATION bin)

@@ -27,7 +27,7 @@ foreach(src IN LISTS DRAGONFIRE_TEST_SOURCES)
   endif()
 endforeach()
 add_executable(dragonfire_tests ${_tests_existing})
-target_link_libraries(dragonfire_tests PRIVATE dragonfire GTest::gtest GTest::gtest_main)
+target_link_libraries(dragonfire_tests PRIVATE dragonfire dragonfire_cli_commands GTest::gtest GTest::gtest_main)
 target_compile_definitions(dragonfire_tests PRIVATE
   DRAGONFIRE_CLI="$<TARGET_FILE:dragonfire_cli>"
   DRAGONFIRE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
