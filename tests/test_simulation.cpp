@@ -103,7 +103,9 @@ TEST(Simulation, DeadPointsAreRemovedAndTemperatureNeverBelowAmbient)
                 ASSERT_LE(p.age, 0.3f) << "frame " << f;
                 ASSERT_GE(p.temperature, 300.0f) << "frame " << f;
             }
-            if (!s.points.empty()) EXPECT_TRUE(s.points.back().end_point);
+            if (!s.points.empty()) {
+                EXPECT_TRUE(s.points.back().end_point);
+            }
         }
         for (float t : sim.fire().temperature) ASSERT_GE(t, 300.0f);
     }
