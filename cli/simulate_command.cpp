@@ -176,7 +176,7 @@ int run_simulate(const SimulateOptions& options)
                 if (!has_phase(simulation.stats(), "render")) extras.timings_ms.emplace_back("render", render_ms);
 
                 const Clock::time_point write_start = Clock::now();
-                if (write_png) dragonfire::write_png(image, layout.frame_image(frame, ".png"));
+                if (write_png) dragonfire::write_png(image, layout.frame_image(frame, ".png"), scene->render.background);
                 if (write_exr) dragonfire::write_exr(image, layout.frame_image(frame, ".exr"));
                 extras.timings_ms.emplace_back("write_images", milliseconds_since(write_start));
             }

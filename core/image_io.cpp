@@ -62,7 +62,7 @@ void write_with_oiio(const std::filesystem::path& tmp, const std::filesystem::pa
 
 }  // namespace
 
-void write_png(const Image& image, const std::filesystem::path& file)
+void write_png(const Image& image, const std::filesystem::path& file, const std::optional<glm::vec3>& background)
 {
     check_image(image, file);
     // The image is premultiplied emission, where colour may exceed alpha (a
@@ -79,14 +79,21 @@ void write_png(const Image& image, const std::filesystem::path& file)
         const float b = std::min(sanitize(px[2]), 1.0f);
         const float a = std::max({std::min(sanitize(px[3]), 1.0f), r, g, b});
         std::uint8_t* out = bytes.data() + i * 4;
-        if (a > 0.0f) {
+        if (background) {
+            // Premultiplied "over": the background shows through 1 - coverage.
+            const float cover = std::min(sanitize(px[3]), 1.0f);
+            out[0] = to_byte(srgb_encode(std::min(r + background->x * (1.0f - cover), 1.0f)));
+            out[1] = to_byte(srgb_encode(std::min(g + background->y * (1.0f - cover), 1.0f)));
+            out[2] = to_byte(srgb_encode(std::min(b + background->z * (1.0f - cover), 1.0f)));
+            out[3] = 255;
+        } else if (a > 0.0f) {
             out[0] = to_byte(srgb_encode(r / a));
             out[1] = to_byte(srgb_encode(g / a));
             out[2] = to_byte(srgb_encode(b / a));
+            out[3] = to_byte(a);
         } else {
-            out[0] = out[1] = out[2] = 0;
+            out[0] = out[1] = out[2] = out[3] = 0;
         }
-        out[3] = to_byte(a);
     }
     OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "sRGB");

@@ -88,7 +88,7 @@ struct RenderSettings {
     CameraSettings camera;
     AnimatedFloat particle_size{0.012f};  // billboard diameter, m
     AnimatedFloat exposure{1.0f};
-    glm::vec3 background{0.0f, 0.0f, 0.0f};
+    std::optional<glm::vec3> background;  // unset: transparent PNG; set: opaque PNG, fire over this colour
     bool darkening = true;              // sh_dark: colder particles render darker
     bool alpha_by_age = true;           // sh_alpha: older particles more transparent
     bool png = true;

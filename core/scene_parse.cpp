@@ -847,7 +847,11 @@ void read_render(Checker& c, const Json& v, RenderSettings& r)
     }
     c.set(v, path, "particle_size", above(0.0, 100.0, "metres"), r.particle_size);
     c.set(v, path, "exposure", closed(0.0, 1e6), r.exposure);
-    c.set(v, path, "background", kColor, r.background);
+    if (v.contains("background")) {
+        glm::vec3 colour(0.0f);
+        c.set(v, path, "background", kColor, colour);
+        r.background = colour;
+    }
     c.set(v, path, "darkening", r.darkening);
     c.set(v, path, "alpha_by_age", r.alpha_by_age);
     c.set(v, path, "png", r.png);

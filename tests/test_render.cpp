@@ -483,6 +483,29 @@ TEST(RenderImageIo, PngRoundTripsAsStraightSrgb)
     }
 }
 
+TEST(RenderImageIo, PngOverABackgroundIsOpaque)
+{
+    TempDir dir;
+    const fs::path file = dir.path() / "frame.0001.png";
+    const Image image = sample_image();
+    const glm::vec3 background(0.2f, 0.1f, 0.05f);
+    write_png(image, file, background);
+    auto in = OIIO::ImageInput::open(file.string());
+    ASSERT_TRUE(in) << OIIO::geterror();
+    std::vector<std::uint8_t> bytes(3 * 2 * 4);
+    ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::UINT8, bytes.data())) << in->geterror();
+    in->close();
+    for (int i = 0; i < 6; ++i) {
+        const float* src = image.rgba.data() + i * 4;
+        EXPECT_EQ(bytes[i * 4 + 3], 255) << "pixel " << i;
+        for (int c = 0; c < 3; ++c) {
+            // Premultiplied over: fire + background * (1 - coverage).
+            const float expected = std::min(src[c] + background[c] * (1.0f - src[3]), 1.0f);
+            EXPECT_NEAR(srgb_decode(bytes[i * 4 + c] / 255.0f), expected, 0.01f) << "pixel " << i << " channel " << c;
+        }
+    }
+}
+
 TEST(RenderImageIo, ExrRoundTripsAsLinearHalfPremultiplied)
 {
     TempDir dir;
