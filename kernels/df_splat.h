@@ -40,15 +40,15 @@ typedef struct {
     df_i32 x0, y0, x1, y1; /* inclusive pixel bounds, inside the image */
 } df_splat_particle;
 
-/* Blackbody-like ramp keys at t = 0, 1/4, 1/2, 3/4, 1: red, red-orange,
- * orange, yellow, near white. Red is 1 throughout, so the ramp changes hue
+/* Blackbody-like ramp keys at t = 0, 1/4, 1/2, 3/4, 1: deep red, red-orange,
+ * orange, yellow-orange, pale yellow (dense cores add up to white). Red is 1 throughout, so the ramp changes hue
  * only and all brightness change with temperature comes from darkening. */
 DF_CONSTANT float df_splat_ramp_keys[15] = {
-    1.0f, 0.08f, 0.0f,
-    1.0f, 0.30f, 0.03f,
-    1.0f, 0.55f, 0.10f,
-    1.0f, 0.80f, 0.35f,
-    1.0f, 0.95f, 0.80f,
+    1.0f, 0.04f, 0.0f,
+    1.0f, 0.12f, 0.005f,
+    1.0f, 0.24f, 0.02f,
+    1.0f, 0.40f, 0.05f,
+    1.0f, 0.60f, 0.16f,
 };
 
 /* 1 / x for x in [1e-30, 1e30]: a bit-trick guess and three Newton steps
