@@ -10,6 +10,9 @@
 #define DF_INLINE inline __attribute__((always_inline))
 #define DF_GLOBAL_CONST __global const
 #define DF_CONSTANT __constant
+/* PoCL unrolls no loop by itself, and a loop left in a kernel keeps the work-group
+ * loop from vectorizing: kernels that fix the trip count at build time unroll fully. */
+#define DF_UNROLL _Pragma("unroll")
 typedef uint df_u32;
 typedef int df_i32;
 #define DF_SQRT(x) sqrt(x)
@@ -24,6 +27,7 @@ typedef int df_i32;
 #define DF_INLINE static inline
 #define DF_GLOBAL_CONST const
 #define DF_CONSTANT const
+#define DF_UNROLL
 typedef uint32_t df_u32;
 typedef int32_t df_i32;
 #define DF_SQRT(x) sqrtf(x)

@@ -20,8 +20,11 @@ DF_INLINE void df_sincos(float x, float* s_out, float* c_out)
     float c = ((2.443315711809948e-5f * z - 1.388731625493765e-3f) * z + 4.166664568298827e-2f) * z * z
               - 0.5f * z + 1.0f;
     df_i32 q = ((df_i32)k) & 3;
-    float sq = (q == 0) ? s : ((q == 1) ? c : ((q == 2) ? -s : -c));
-    float cq = (q == 0) ? c : ((q == 1) ? -s : ((q == 2) ? -c : s));
+    /* bit tests, not an == chain: PoCL turns the chain into a switch and leaves the kernel scalar */
+    float sq = (q & 1) ? c : s;
+    float cq = (q & 1) ? s : c;
+    sq = (q & 2) ? -sq : sq;
+    cq = ((q + 1) & 2) ? -cq : cq;
     *s_out = sq;
     *c_out = cq;
 }

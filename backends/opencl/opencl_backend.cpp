@@ -1,0 +1,600 @@
+#include "backends/opencl/opencl_backend.h"
+
+#include "backends/opencl/cl_api.h"
+#include "backends/opencl/cl_devices.h"
+#include "backends/opencl/embedded_kernels.h"
+#include "kernels/df_types.h"
+
+#include <algorithm>
+#include <cstring>
+#include <map>
+#include <string_view>
+
+namespace dragonfire {
+namespace {
+
+// Buffers ------------------------------------------------------------------
+
+// A device buffer that persists across calls and grows geometrically, so a
+// run of steps with similar sizes allocates once.
+struct DeviceArray {
+    ClMem mem;
+    std::size_t capacity = 0;  // bytes
+};
+
+// Splat tiling (see splat.cl): tile edge in pixels, particles per binning block.
+constexpr std::size_t kSplatTile = 32;
+constexpr std::size_t kSplatBlock = 4096;
+
+std::size_t round_up(std::size_t n, std::size_t multiple) { return (n + multiple - 1) / multiple * multiple; }
+
+// Largest power of two <= limit, capped at 256 (PoCL wants >= 8, GPUs 64-256).
+std::size_t group_size_for(std::size_t limit)
+{
+    std::size_t size = 1;
+    while (size * 2 <= std::min<std::size_t>(limit, 256)) size *= 2;
+    return size;
+}
+
+class OpenCLBackendImpl final : public OpenCLBackend {
+public:
+    explicit OpenCLBackendImpl(const BackendOptions& options);
+
+    std::string name() const override { return "opencl"; }
+    std::string description() const override;
+    void integrate(const PointArrays& points, const df_integrate_params& params,
+                   std::span<const df_wind> winds) override;
+    void generate_fire(const FireRequest& request, FireParticles& out) override;
+    void splat(const FireParticles& particles, const df_render_params& params, Image& image) override;
+    std::uint64_t take_transfer_bytes() override { return std::exchange(transfer_bytes_, 0); }
+
+    std::uint64_t buffer_allocations() const override { return allocations_; }
+    std::uint64_t buffer_bytes() const override;
+    void build_source(const std::string& file, const std::string& source) const override
+    {
+        build(file, source, "");
+    }
+    void set_splat_by_tiles(bool tiles) override { splat_tiles_ = tiles; }
+    bool splat_by_tiles() const override { return splat_tiles_; }
+
+private:
+    ClProgram build(const std::string& file, const std::string& source, const std::string& defines) const;
+    ClProgram build_embedded(std::string_view file, const std::string& defines) const;
+    ClKernel kernel(const ClProgram& program, const char* name) const;
+
+    // Makes array hold at least bytes (contents are not kept when it grows).
+    cl_mem reserve(DeviceArray& array, std::size_t bytes);
+    void upload(DeviceArray& array, const void* host, std::size_t bytes);
+    void download(DeviceArray& array, void* host, std::size_t bytes);
+    void launch(const ClKernel& k, std::size_t global, std::size_t local, const char* what);
+    // offset[i] = count[0] + ... + count[i - 1] for i <= n, on the device.
+    void exclusive_scan(DeviceArray& count, DeviceArray& offset, std::size_t n);
+    void zero(DeviceArray& array, std::size_t bytes);
+    void splat_with_atomics(std::size_t n, std::size_t pixels, const df_render_params& params);
+    void splat_with_tiles(std::size_t n, const df_render_params& params);
+
+    template <typename T>
+    void arg(const ClKernel& k, cl_uint index, const T& value)
+    {
+        cl_check(clSetKernelArg(k.get(), index, sizeof(T), &value), "clSetKernelArg");
+    }
+    void arg(const ClKernel& k, cl_uint index, DeviceArray& array)
+    {
+        cl_mem mem = array.mem.get();
+        cl_check(clSetKernelArg(k.get(), index, sizeof(cl_mem), &mem), "clSetKernelArg");
+    }
+
+    ClDeviceInfo device_;
+    bool relaxed_math_ = false;
+    std::size_t max_constant_bytes_ = 0;
+    ClContext context_;
+    ClQueue queue_;
+
+    // One integrate program per wind-field count, built on first use.
+    struct IntegrateProgram {
+        ClProgram program;
+        ClKernel kernel;
+        std::size_t group = 64;
+    };
+    const IntegrateProgram& integrate_program(int wind_count);
+    std::map<int, IntegrateProgram> integrate_programs_;
+    ClProgram fire_program_, splat_program_, scan_program_;
+    ClKernel scan_;
+    ClKernel fire_candidates_, fire_ranks_, fire_compact_;
+    ClKernel splat_particles_, splat_finish_;
+    ClKernel splat_tile_ranges_, splat_tile_count_, splat_tile_fill_, splat_tiles_kernel_;
+    std::size_t fire_group_ = 256;
+    std::size_t splat_group_ = 64;
+    std::size_t ranks_group_ = 64;
+    std::size_t tile_group_ = 4;
+    // Splat by tiles with plain adds (CPU devices) or by global atomics (GPUs); see splat.cl.
+    bool splat_tiles_ = true;
+
+    // Points: positions, temperature and age in and out; velocities and ids in.
+    DeviceArray point_[5];
+    DeviceArray point_velocity_[3];
+    DeviceArray point_spline_id_, point_id_;
+    DeviceArray winds_;
+    // Fire: inputs, per-candidate slots, per-group counts/offsets, output.
+    DeviceArray fire_splines_, fire_group_spline_, fire_group_first_, fire_tables_, fire_profiles_;
+    DeviceArray fire_slot_[5], fire_accepted_, fire_rank_, fire_group_count_, fire_offset_, fire_out_[5];
+    std::vector<df_u32> group_spline_host_, group_first_host_;
+    // Splat: particles in, fixed-point sums, RGBA out.
+    DeviceArray splat_particle_[5], splat_sums_, splat_rgba_;
+    DeviceArray splat_range_, splat_tile_count_buffer_, splat_tile_offset_, splat_tile_cursor_, splat_tile_list_;
+
+    std::uint64_t transfer_bytes_ = 0;
+    std::uint64_t allocations_ = 0;
+};
+
+// Construction and program builds -------------------------------------------
+
+OpenCLBackendImpl::OpenCLBackendImpl(const BackendOptions& options)
+    : device_(cl_select_device(cl_list_devices(), options.device)), relaxed_math_(options.relaxed_math)
+{
+    cl_int err = CL_SUCCESS;
+    const cl_context_properties properties[] = {CL_CONTEXT_PLATFORM,
+                                                reinterpret_cast<cl_context_properties>(device_.platform), 0};
+    context_.reset(clCreateContext(properties, 1, &device_.device, nullptr, nullptr, &err));
+    cl_check(err, ("clCreateContext for " + device_.name).c_str());
+    queue_.reset(clCreateCommandQueue(context_.get(), device_.device, 0, &err));
+    cl_check(err, ("clCreateCommandQueue for " + device_.name).c_str());
+
+    cl_ulong constant_bytes = 0;
+    clGetDeviceInfo(device_.device, CL_DEVICE_MAX_CONSTANT_BUFFER_SIZE, sizeof constant_bytes, &constant_bytes, nullptr);
+    max_constant_bytes_ = static_cast<std::size_t>(constant_bytes);
+    std::size_t max_group = 1;
+    clGetDeviceInfo(device_.device, CL_DEVICE_MAX_WORK_GROUP_SIZE, sizeof max_group, &max_group, nullptr);
+    fire_group_ = group_size_for(max_group);
+    splat_tiles_ = !(device_.type & CL_DEVICE_TYPE_GPU);
+
+    integrate_program(0);  // fail early if the kernels do not build here
+    fire_program_ = build_embedded("fire.cl", "-DDF_FIRE_GROUP=" + std::to_string(fire_group_));
+    splat_program_ = build_embedded("splat.cl", "-DDF_SPLAT_TILE=" + std::to_string(kSplatTile) +
+                                                    " -DDF_SPLAT_BLOCK=" + std::to_string(kSplatBlock));
+    scan_program_ = build_embedded("scan.cl", "-DDF_SCAN_GROUP=" + std::to_string(fire_group_));
+    scan_ = kernel(scan_program_, "df_exclusive_scan");
+    fire_candidates_ = kernel(fire_program_, "df_fire_candidates");
+    fire_ranks_ = kernel(fire_program_, "df_fire_group_ranks");
+    fire_compact_ = kernel(fire_program_, "df_fire_compact");
+    splat_particles_ = kernel(splat_program_, "df_splat_particles");
+    splat_finish_ = kernel(splat_program_, "df_splat_finish_pixels");
+    splat_tile_ranges_ = kernel(splat_program_, "df_splat_tile_ranges");
+    splat_tile_count_ = kernel(splat_program_, "df_splat_tile_count");
+    splat_tile_fill_ = kernel(splat_program_, "df_splat_tile_fill");
+    splat_tiles_kernel_ = kernel(splat_program_, "df_splat_tiles");
+
+    auto kernel_group = [this](const ClKernel& k) {
+        std::size_t limit = 1;
+        clGetKernelWorkGroupInfo(k.get(), device_.device, CL_KERNEL_WORK_GROUP_SIZE, sizeof limit, &limit, nullptr);
+        return group_size_for(limit);
+    };
+    // Few work-items (one per candidate group): small groups spread them over the compute units.
+    ranks_group_ = std::min<std::size_t>(kernel_group(fire_ranks_), 8);
+    splat_group_ = std::min({kernel_group(splat_particles_), kernel_group(splat_finish_),
+                             kernel_group(splat_tile_ranges_)});
+    // Few work-items (one per block or tile): small groups spread them over the compute units.
+    tile_group_ = std::min<std::size_t>(
+        {kernel_group(splat_tile_count_), kernel_group(splat_tile_fill_), kernel_group(splat_tiles_kernel_), 4});
+    for (const ClKernel* k : {&fire_candidates_, &scan_, &fire_compact_}) {
+        if (kernel_group(*k) < fire_group_)
+            throw BackendError("OpenCL: " + device_.name + " cannot run fire.cl's kernels with " +
+                               std::to_string(fire_group_) + " work-items per group (" + kOpenCLAlternatives + ")");
+    }
+}
+
+ClProgram OpenCLBackendImpl::build(const std::string& file, const std::string& source, const std::string& defines) const
+{
+    // Strict IEEE math by default so kernels round like the host reference;
+    // correctly rounded divide and sqrt where the device offers them.
+    std::string build_options = "-cl-std=CL1.2";
+    if (device_.correctly_rounded_divide_sqrt) build_options += " -cl-fp32-correctly-rounded-divide-sqrt";
+    if (relaxed_math_) build_options += " -cl-fast-relaxed-math";
+    if (!defines.empty()) build_options += " " + defines;
+
+    const char* text = source.c_str();
+    const std::size_t length = source.size();
+    cl_int err = CL_SUCCESS;
+    ClProgram program(clCreateProgramWithSource(context_.get(), 1, &text, &length, &err));
+    cl_check(err, ("clCreateProgramWithSource for " + file).c_str());
+    err = clBuildProgram(program.get(), 1, &device_.device, build_options.c_str(), nullptr, nullptr);
+    if (err != CL_SUCCESS) {
+        std::size_t size = 0;
+        clGetProgramBuildInfo(program.get(), device_.device, CL_PROGRAM_BUILD_LOG, 0, nullptr, &size);
+        std::string log(size, '\0');
+        if (size) clGetProgramBuildInfo(program.get(), device_.device, CL_PROGRAM_BUILD_LOG, size, log.data(), nullptr);
+        log.resize(std::min(log.size(), log.find('\0')));
+        throw BackendError("OpenCL: kernel source " + file + " failed to build for " + device_.name + " (" +
+                           cl_error_name(err) + ", options '" + build_options + "'); build log:\n" + log + "\n(" +
+                           kOpenCLAlternatives + ")");
+    }
+    return program;
+}
+
+ClProgram OpenCLBackendImpl::build_embedded(std::string_view file, const std::string& defines) const
+{
+    for (const EmbeddedKernel& k : embedded_kernels())
+        if (file == k.file) return build(std::string(file), k.source, defines);
+    throw BackendError("OpenCL: kernel source " + std::string(file) + " is not embedded in this build (" +
+                       kOpenCLAlternatives + ")");
+}
+
+ClKernel OpenCLBackendImpl::kernel(const ClProgram& program, const char* name) const
+{
+    cl_int err = CL_SUCCESS;
+    ClKernel k(clCreateKernel(program.get(), name, &err));
+    cl_check(err, (std::string("clCreateKernel ") + name).c_str());
+    return k;
+}
+
+std::string OpenCLBackendImpl::description() const
+{
+    return device_.name + " (" + cl_device_type_name(device_.type) + ", " + device_.platform_name + ", " +
+           std::to_string(device_.compute_units) + " compute units" + (relaxed_math_ ? ", relaxed math" : "") + ")";
+}
+
+// Buffers and transfers -------------------------------------------------------
+
+cl_mem OpenCLBackendImpl::reserve(DeviceArray& array, std::size_t bytes)
+{
+    bytes = std::max<std::size_t>(bytes, 4);
+    if (array.mem && array.capacity >= bytes) return array.mem.get();
+    const std::size_t capacity = std::max({bytes, array.capacity * 2, std::size_t{4096}});
+    // On devices that share host memory (PoCL, integrated GPUs) ALLOC_HOST_PTR
+    // makes mapping for reads copy-free; elsewhere the buffer lives in device memory.
+    const cl_mem_flags flags = CL_MEM_READ_WRITE | (device_.unified_memory ? CL_MEM_ALLOC_HOST_PTR : 0);
+    cl_int err = CL_SUCCESS;
+    array.mem.reset();
+    array.capacity = 0;
+    array.mem.reset(clCreateBuffer(context_.get(), flags, capacity, nullptr, &err));
+    if (err != CL_SUCCESS)
+        throw BackendError("OpenCL: could not allocate a " + std::to_string(capacity) + "-byte buffer on " +
+                           device_.name + ": " + cl_error_name(err) + " (" + kOpenCLAlternatives + ")");
+    array.capacity = capacity;
+    ++allocations_;
+    return array.mem.get();
+}
+
+void OpenCLBackendImpl::upload(DeviceArray& array, const void* host, std::size_t bytes)
+{
+    reserve(array, bytes);
+    if (bytes == 0) return;
+    transfer_bytes_ += bytes;
+    // Non-blocking: the queue copies while the host enqueues more; every
+    // operation ends with a blocking read, before which host data stays put.
+    // (A blocking map per array costs a round trip to PoCL's threads each.)
+    cl_check(clEnqueueWriteBuffer(queue_.get(), array.mem.get(), CL_FALSE, 0, bytes, host, 0, nullptr, nullptr),
+             "clEnqueueWriteBuffer");
+}
+
+void OpenCLBackendImpl::download(DeviceArray& array, void* host, std::size_t bytes)
+{
+    if (bytes == 0) return;
+    transfer_bytes_ += bytes;
+    if (device_.unified_memory) {
+        cl_int err = CL_SUCCESS;
+        void* p = clEnqueueMapBuffer(queue_.get(), array.mem.get(), CL_TRUE, CL_MAP_READ, 0, bytes, 0, nullptr, nullptr,
+                                     &err);
+        cl_check(err, "clEnqueueMapBuffer (download)");
+        std::memcpy(host, p, bytes);
+        cl_check(clEnqueueUnmapMemObject(queue_.get(), array.mem.get(), p, 0, nullptr, nullptr), "clEnqueueUnmapMemObject");
+    } else {
+        cl_check(clEnqueueReadBuffer(queue_.get(), array.mem.get(), CL_TRUE, 0, bytes, host, 0, nullptr, nullptr),
+                 "clEnqueueReadBuffer");
+    }
+}
+
+void OpenCLBackendImpl::launch(const ClKernel& k, std::size_t global, std::size_t local, const char* what)
+{
+    if (global == 0) return;
+    const std::size_t padded = round_up(global, local);
+    const cl_int err = clEnqueueNDRangeKernel(queue_.get(), k.get(), 1, nullptr, &padded, &local, 0, nullptr, nullptr);
+    cl_check(err, what);
+}
+
+std::uint64_t OpenCLBackendImpl::buffer_bytes() const
+{
+    std::uint64_t total = 0;
+    auto add = [&total](const DeviceArray& a) { total += a.capacity; };
+    for (const DeviceArray& a : point_) add(a);
+    for (const DeviceArray& a : point_velocity_) add(a);
+    for (const DeviceArray* a : {&point_spline_id_, &point_id_, &winds_, &fire_splines_, &fire_group_spline_,
+                                 &fire_group_first_, &fire_tables_, &fire_profiles_, &fire_accepted_, &fire_rank_,
+                                 &fire_group_count_,
+                                 &fire_offset_, &splat_sums_, &splat_rgba_, &splat_range_, &splat_tile_count_buffer_,
+                                 &splat_tile_offset_, &splat_tile_cursor_, &splat_tile_list_})
+        add(*a);
+    for (const DeviceArray& a : fire_slot_) add(a);
+    for (const DeviceArray& a : fire_out_) add(a);
+    for (const DeviceArray& a : splat_particle_) add(a);
+    return total;
+}
+
+// Integrate -----------------------------------------------------------------
+
+const OpenCLBackendImpl::IntegrateProgram& OpenCLBackendImpl::integrate_program(int wind_count)
+{
+    auto it = integrate_programs_.find(wind_count);
+    if (it != integrate_programs_.end()) return it->second;
+    IntegrateProgram p;
+    p.program = build_embedded("integrate.cl", "-DDF_WIND_COUNT=" + std::to_string(wind_count));
+    p.kernel = kernel(p.program, "df_integrate_points");
+    std::size_t limit = 1;
+    clGetKernelWorkGroupInfo(p.kernel.get(), device_.device, CL_KERNEL_WORK_GROUP_SIZE, sizeof limit, &limit, nullptr);
+    p.group = group_size_for(limit);
+    return integrate_programs_.emplace(wind_count, std::move(p)).first->second;
+}
+
+void OpenCLBackendImpl::integrate(const PointArrays& p, const df_integrate_params& params,
+                                  std::span<const df_wind> winds)
+{
+    if (p.count == 0) return;
+    if (static_cast<std::size_t>(params.wind_count) > winds.size())
+        throw BackendError("OpenCL integrate: params.wind_count (" + std::to_string(params.wind_count) +
+                           ") exceeds the " + std::to_string(winds.size()) + " wind fields given");
+    const std::size_t wind_bytes = winds.size() * sizeof(df_wind);
+    if (wind_bytes > max_constant_bytes_)
+        throw BackendError("OpenCL: " + std::to_string(winds.size()) + " wind fields need " +
+                           std::to_string(wind_bytes) + " bytes of constant memory, " + device_.name + " has " +
+                           std::to_string(max_constant_bytes_) + " (" + kOpenCLAlternatives + ")");
+    if (p.count > 0xffffffffu) throw BackendError("OpenCL integrate: more than 2^32 points");
+
+    const std::size_t bytes = p.count * sizeof(float);
+    float* state[5] = {p.x, p.y, p.z, p.temperature, p.age};
+    const float* velocity[3] = {p.vx, p.vy, p.vz};
+    for (int i = 0; i < 5; ++i) upload(point_[i], state[i], bytes);
+    for (int i = 0; i < 3; ++i) upload(point_velocity_[i], velocity[i], bytes);
+    upload(point_spline_id_, p.spline_id, bytes);
+    upload(point_id_, p.point_id, bytes);
+    upload(winds_, winds.data(), wind_bytes);
+
+    const IntegrateProgram& program = integrate_program(params.wind_count);
+    const ClKernel& k = program.kernel;
+    for (cl_uint i = 0; i < 5; ++i) arg(k, i, point_[i]);
+    for (cl_uint i = 0; i < 3; ++i) arg(k, 5 + i, point_velocity_[i]);
+    arg(k, 8, point_spline_id_);
+    arg(k, 9, point_id_);
+    arg(k, 10, params);
+    arg(k, 11, winds_);
+    arg(k, 12, static_cast<cl_uint>(p.count));
+    // One launch per substep: each reads what the previous one wrote on the device.
+    for (int s = 0; s < params.substeps; ++s) {
+        arg(k, 13, static_cast<cl_uint>(s));
+        launch(k, p.count, program.group, "clEnqueueNDRangeKernel df_integrate_points");
+    }
+    for (int i = 0; i < 5; ++i) download(point_[i], state[i], bytes);
+}
+
+// Fire particles ----------------------------------------------------------------
+
+void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles& out)
+{
+    // One work-group per fire_group_ candidates of one spline: a table that
+    // maps groups to (spline, first candidate), padded per spline.
+    group_spline_host_.clear();
+    group_first_host_.clear();
+    for (std::size_t s = 0; s < request.splines.size(); ++s) {
+        const df_u32 candidates = request.splines[s].candidates;
+        for (std::size_t first = 0; first < candidates; first += fire_group_) {
+            group_spline_host_.push_back(static_cast<df_u32>(s));
+            group_first_host_.push_back(static_cast<df_u32>(first));
+        }
+    }
+    const std::size_t groups = group_spline_host_.size();
+    if (groups == 0) {
+        out.resize(0);
+        return;
+    }
+    const std::size_t slots = groups * fire_group_;
+    if (slots > 0xffffffffu) throw BackendError("OpenCL generate_fire: more than 2^32 candidates");
+
+    upload(fire_splines_, request.splines.data(), request.splines.size_bytes());
+    upload(fire_group_spline_, group_spline_host_.data(), groups * sizeof(df_u32));
+    upload(fire_group_first_, group_first_host_.data(), groups * sizeof(df_u32));
+    upload(fire_tables_, request.tables.data(), request.tables.size_bytes());
+    upload(fire_profiles_, request.profiles.data(), request.profiles.size_bytes());
+    for (DeviceArray& a : fire_slot_) reserve(a, slots * sizeof(float));
+    for (DeviceArray& a : fire_out_) reserve(a, slots * sizeof(float));
+    reserve(fire_accepted_, slots * sizeof(cl_uchar));
+    reserve(fire_rank_, slots * sizeof(cl_ushort));
+    reserve(fire_group_count_, groups * sizeof(cl_uint));
+    reserve(fire_offset_, (groups + 1) * sizeof(cl_uint));
+
+    const ClKernel& c = fire_candidates_;
+    arg(c, 0, fire_splines_);
+    arg(c, 1, fire_group_spline_);
+    arg(c, 2, fire_group_first_);
+    arg(c, 3, fire_tables_);
+    arg(c, 4, fire_profiles_);
+    for (cl_uint i = 0; i < 5; ++i) arg(c, 5 + i, fire_slot_[i]);
+    arg(c, 10, fire_accepted_);
+    launch(c, slots, fire_group_, "clEnqueueNDRangeKernel df_fire_candidates");
+
+    const ClKernel& r = fire_ranks_;
+    arg(r, 0, fire_accepted_);
+    arg(r, 1, fire_rank_);
+    arg(r, 2, fire_group_count_);
+    arg(r, 3, static_cast<cl_uint>(groups));
+    launch(r, groups, ranks_group_, "clEnqueueNDRangeKernel df_fire_group_ranks");
+
+    exclusive_scan(fire_group_count_, fire_offset_, groups);
+
+    const ClKernel& m = fire_compact_;
+    for (cl_uint i = 0; i < 5; ++i) arg(m, i, fire_slot_[i]);
+    arg(m, 5, fire_rank_);
+    arg(m, 6, fire_offset_);
+    for (cl_uint i = 0; i < 5; ++i) arg(m, 7 + i, fire_out_[i]);
+    launch(m, slots, fire_group_, "clEnqueueNDRangeKernel df_fire_compact");
+
+    cl_uint accepted = 0;
+    transfer_bytes_ += sizeof accepted;
+    cl_check(clEnqueueReadBuffer(queue_.get(), fire_offset_.mem.get(), CL_TRUE, groups * sizeof(cl_uint),
+                                 sizeof accepted, &accepted, 0, nullptr, nullptr),
+             "clEnqueueReadBuffer (fire particle count)");
+    out.resize(accepted);
+    std::vector<float>* columns[5] = {&out.x, &out.y, &out.z, &out.temperature, &out.age};
+    for (int i = 0; i < 5; ++i) download(fire_out_[i], columns[i]->data(), accepted * sizeof(float));
+}
+
+// Splat ---------------------------------------------------------------------
+
+void OpenCLBackendImpl::splat(const FireParticles& particles, const df_render_params& params, Image& image)
+{
+    const int width = std::max(params.camera.width, 0);
+    const int height = std::max(params.camera.height, 0);
+    image.resize(width, height);
+    const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+    if (pixels == 0) return;
+    if (pixels * 4 > 0xffffffffu) throw BackendError("OpenCL splat: image too large for 32-bit indexing");
+    const std::size_t n = std::min({particles.x.size(), particles.y.size(), particles.z.size(),
+                                    particles.temperature.size(), particles.age.size()});
+
+    const std::vector<float>* columns[5] = {&particles.x, &particles.y, &particles.z, &particles.temperature,
+                                            &particles.age};
+    for (int i = 0; i < 5; ++i) upload(splat_particle_[i], columns[i]->data(), n * sizeof(float));
+    zero(splat_sums_, pixels * 4 * sizeof(cl_uint));
+    if (n > 0) {
+        if (splat_tiles_)
+            splat_with_tiles(n, params);
+        else
+            splat_with_atomics(n, pixels, params);
+    }
+    reserve(splat_rgba_, pixels * 4 * sizeof(float));
+    const ClKernel& f = splat_finish_;
+    arg(f, 0, splat_sums_);
+    arg(f, 1, static_cast<cl_uint>(pixels));
+    arg(f, 2, params);
+    arg(f, 3, splat_rgba_);
+    launch(f, pixels, splat_group_, "clEnqueueNDRangeKernel df_splat_finish_pixels");
+    download(splat_rgba_, image.rgba.data(), pixels * 4 * sizeof(float));
+}
+
+void OpenCLBackendImpl::splat_with_atomics(std::size_t n, std::size_t, const df_render_params& params)
+{
+    const ClKernel& k = splat_particles_;
+    for (cl_uint i = 0; i < 5; ++i) arg(k, i, splat_particle_[i]);
+    arg(k, 5, static_cast<cl_uint>(n));
+    arg(k, 6, params);
+    arg(k, 7, splat_sums_);
+    launch(k, n, splat_group_, "clEnqueueNDRangeKernel df_splat_particles");
+}
+
+void OpenCLBackendImpl::splat_with_tiles(std::size_t n, const df_render_params& params)
+{
+    const std::size_t tiles_x = round_up(static_cast<std::size_t>(params.camera.width), kSplatTile) / kSplatTile;
+    const std::size_t tiles_y = round_up(static_cast<std::size_t>(params.camera.height), kSplatTile) / kSplatTile;
+    const std::size_t tiles = tiles_x * tiles_y;
+    const std::size_t blocks = round_up(n, kSplatBlock) / kSplatBlock;
+    const std::size_t bins = tiles * blocks;
+    if (bins + 1 > 0xffffffffu || tiles_x > 0xffff || tiles_y > 0xffff)
+        throw BackendError("OpenCL splat: too many particles times tiles for 32-bit indexing");
+
+    reserve(splat_range_, n * sizeof(cl_uint2));
+    const ClKernel& r = splat_tile_ranges_;
+    for (cl_uint i = 0; i < 5; ++i) arg(r, i, splat_particle_[i]);
+    arg(r, 5, static_cast<cl_uint>(n));
+    arg(r, 6, params);
+    arg(r, 7, splat_range_);
+    launch(r, n, splat_group_, "clEnqueueNDRangeKernel df_splat_tile_ranges");
+
+    zero(splat_tile_count_buffer_, bins * sizeof(cl_uint));
+    const ClKernel& c = splat_tile_count_;
+    arg(c, 0, splat_range_);
+    arg(c, 1, static_cast<cl_uint>(n));
+    arg(c, 2, static_cast<cl_uint>(blocks));
+    arg(c, 3, static_cast<cl_uint>(tiles_x));
+    arg(c, 4, splat_tile_count_buffer_);
+    launch(c, blocks, tile_group_, "clEnqueueNDRangeKernel df_splat_tile_count");
+
+    reserve(splat_tile_offset_, (bins + 1) * sizeof(cl_uint));
+    exclusive_scan(splat_tile_count_buffer_, splat_tile_offset_, bins);
+    cl_uint entries = 0;
+    transfer_bytes_ += sizeof entries;
+    cl_check(clEnqueueReadBuffer(queue_.get(), splat_tile_offset_.mem.get(), CL_TRUE, bins * sizeof(cl_uint),
+                                 sizeof entries, &entries, 0, nullptr, nullptr),
+             "clEnqueueReadBuffer (splat tile list size)");
+    if (entries == 0) return;
+
+    reserve(splat_tile_cursor_, (bins + 1) * sizeof(cl_uint));
+    cl_check(clEnqueueCopyBuffer(queue_.get(), splat_tile_offset_.mem.get(), splat_tile_cursor_.mem.get(), 0, 0,
+                                 (bins + 1) * sizeof(cl_uint), 0, nullptr, nullptr),
+             "clEnqueueCopyBuffer (splat tile cursors)");
+    reserve(splat_tile_list_, entries * sizeof(cl_uint));
+    const ClKernel& f = splat_tile_fill_;
+    arg(f, 0, splat_range_);
+    arg(f, 1, static_cast<cl_uint>(n));
+    arg(f, 2, static_cast<cl_uint>(blocks));
+    arg(f, 3, static_cast<cl_uint>(tiles_x));
+    arg(f, 4, splat_tile_cursor_);
+    arg(f, 5, splat_tile_list_);
+    launch(f, blocks, tile_group_, "clEnqueueNDRangeKernel df_splat_tile_fill");
+
+    const ClKernel& t = splat_tiles_kernel_;
+    for (cl_uint i = 0; i < 5; ++i) arg(t, i, splat_particle_[i]);
+    arg(t, 5, params);
+    arg(t, 6, splat_tile_offset_);
+    arg(t, 7, static_cast<cl_uint>(blocks));
+    arg(t, 8, static_cast<cl_uint>(tiles_x));
+    arg(t, 9, static_cast<cl_uint>(tiles));
+    arg(t, 10, splat_tile_list_);
+    arg(t, 11, splat_sums_);
+    launch(t, tiles, tile_group_, "clEnqueueNDRangeKernel df_splat_tiles");
+}
+
+void OpenCLBackendImpl::exclusive_scan(DeviceArray& count, DeviceArray& offset, std::size_t n)
+{
+    arg(scan_, 0, count);
+    arg(scan_, 1, offset);
+    arg(scan_, 2, static_cast<cl_uint>(n));
+    launch(scan_, fire_group_, fire_group_, "clEnqueueNDRangeKernel df_exclusive_scan");
+}
+
+void OpenCLBackendImpl::zero(DeviceArray& array, std::size_t bytes)
+{
+    reserve(array, bytes);
+    const cl_uint zero = 0;
+    cl_check(clEnqueueFillBuffer(queue_.get(), array.mem.get(), &zero, sizeof zero, 0, round_up(bytes, sizeof zero), 0,
+                                 nullptr, nullptr),
+             "clEnqueueFillBuffer");
+}
+
+}  // namespace
+
+// Entry points ------------------------------------------------------------------
+
+std::unique_ptr<Backend> make_opencl_backend(const BackendOptions& options)
+{
+    return std::make_unique<OpenCLBackendImpl>(options);
+}
+
+bool opencl_has_gpu()
+{
+    try {
+        for (const ClDeviceInfo& d : cl_list_devices())
+            if (d.type & CL_DEVICE_TYPE_GPU) return true;
+    } catch (...) {
+        // a broken runtime counts as no GPU
+    }
+    return false;
+}
+
+std::vector<std::string> opencl_describe_devices()
+{
+    std::vector<std::string> lines;
+    const std::vector<ClDeviceInfo> devices = cl_list_devices();
+    if (devices.empty()) {
+        lines.push_back("  opencl: no OpenCL platform or device found");
+        return lines;
+    }
+    cl_platform_id platform = nullptr;
+    for (std::size_t i = 0; i < devices.size(); ++i) {
+        if (devices[i].platform != platform) {
+            platform = devices[i].platform;
+            lines.push_back("  opencl platform: " + devices[i].platform_name);
+        }
+        lines.push_back("    " + cl_device_line(i, devices[i]));
+    }
+    return lines;
+}
+
+}  // namespace dragonfire
