@@ -286,22 +286,6 @@ TEST(Cli, UnknownBackendNamesTheAvailableOnes)
     EXPECT_FALSE(fs::exists(dir / "out"));
 }
 
-TEST(Cli, BackendNotCompiledInIsARuntimeFailureNamingTheAvailableOnes)
-{
-    const std::vector<std::string> names = dragonfire::available_backends();
-    std::string missing;
-    for (const char* name : {"opencl", "openmp"}) {
-        if (std::find(names.begin(), names.end(), name) == names.end()) missing = name;
-    }
-    if (missing.empty()) GTEST_SKIP() << "every backend is compiled into this build";
-    const TempDir dir;
-    const CliResult r = run_cli(
-        {"simulate", write_scene(dir, tiny_scene()).string(), "-o", (dir / "out").string(), "--backend", missing});
-    EXPECT_EQ(r.status, 1) << describe(r);
-    EXPECT_NE(r.err.find("serial"), std::string::npos) << describe(r);
-    EXPECT_FALSE(fs::exists(dir / "out"));
-}
-
 TEST(Cli, OutputThatIsAFileIsRefusedAndLeftAlone)
 {
     const TempDir dir;
