@@ -12,13 +12,7 @@ set(DRAGONFIRE_CORE_SOURCES
   stats_writer.cpp
   wind.cpp
 )
-set(_core_existing "")
-foreach(src IN LISTS DRAGONFIRE_CORE_SOURCES)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
-    list(APPEND _core_existing ${src})
-  endif()
-endforeach()
-add_library(dragonfire_core STATIC ${_core_existing})
+add_library(dragonfire_core STATIC ${DRAGONFIRE_CORE_SOURCES})
 target_include_directories(dragonfire_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(dragonfire_core PUBLIC glm::glm nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
 target_compile_definitions(dragonfire_core PUBLIC DRAGONFIRE_VERSION="${PROJECT_VERSION}")

@@ -7,7 +7,6 @@ set(DRAGONFIRE_TEST_SOURCES
   test_backend_equivalence.cpp
   test_catmull_rom.cpp
   test_cli.cpp
-  test_determinism.cpp
   test_dynamics.cpp
   test_fire.cpp
   test_math.cpp
@@ -20,13 +19,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_simulation.cpp
   test_wind.cpp
 )
-set(_tests_existing "")
-foreach(src IN LISTS DRAGONFIRE_TEST_SOURCES)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${src})
-    list(APPEND _tests_existing ${src})
-  endif()
-endforeach()
-add_executable(dragonfire_tests ${_tests_existing})
+add_executable(dragonfire_tests ${DRAGONFIRE_TEST_SOURCES})
 target_link_libraries(dragonfire_tests PRIVATE dragonfire dragonfire_cli_commands GTest::gtest GTest::gtest_main)
 target_compile_definitions(dragonfire_tests PRIVATE
   DRAGONFIRE_CLI="$<TARGET_FILE:dragonfire_cli>"
@@ -34,5 +27,5 @@ target_compile_definitions(dragonfire_tests PRIVATE
 add_dependencies(dragonfire_tests dragonfire_cli)
 gtest_discover_tests(dragonfire_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 
-# Tests that are not GoogleTest (e.g. the OpenCL C syntax check).
-include(${CMAKE_CURRENT_SOURCE_DIR}/opencl_syntax.cmake OPTIONAL)
+# The OpenCL C syntax check needs only clang, not an OpenCL device or runtime.
+include(${CMAKE_CURRENT_SOURCE_DIR}/opencl_syntax.cmake)

@@ -4,6 +4,8 @@
 #include "backends/registry.h"
 #include "cli/output_layout.h"
 
+#include "tests/temp_dir.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <OpenImageIO/imageio.h>
@@ -34,28 +36,7 @@ using Json = nlohmann::json;
 
 // Helpers ----------------------------------------------------------------------
 
-class TempDir {
-public:
-    TempDir()
-    {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        std::string name = std::string(info->test_suite_name()) + "_" + info->name();
-        std::replace(name.begin(), name.end(), '/', '_');
-        path_ = fs::temp_directory_path() / ("dragonfire_cli_" + name + "_" + std::to_string(::getpid()));
-        fs::remove_all(path_);
-        fs::create_directories(path_);
-    }
-    ~TempDir()
-    {
-        std::error_code ignored;
-        fs::remove_all(path_, ignored);
-    }
-    const fs::path& path() const { return path_; }
-    fs::path operator/(const std::string& name) const { return path_ / name; }
-
-private:
-    fs::path path_;
-};
+using dragonfire::testing::TempDir;
 
 std::string read_text(const fs::path& file)
 {

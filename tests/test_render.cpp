@@ -7,6 +7,8 @@
 
 #include <OpenImageIO/imageio.h>
 #include <glm/geometric.hpp>
+#include "tests/temp_dir.h"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -74,24 +76,7 @@ bool all_zero(const Image& image)
     return std::all_of(image.rgba.begin(), image.rgba.end(), [](float v) { return v == 0.0f; });
 }
 
-// A fresh empty folder per test.
-class TempDir {
-public:
-    TempDir()
-    {
-        const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-        path_ = fs::temp_directory_path() /
-                ("dragonfire_render_" + std::string(info->name()) + "_" + std::to_string(::getpid()));
-        fs::remove_all(path_);
-        fs::create_directories(path_);
-    }
-    ~TempDir() { fs::remove_all(path_); }
-    const fs::path& path() const { return path_; }
-    std::size_t entries() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(path_), {})); }
-
-private:
-    fs::path path_;
-};
+using dragonfire::testing::TempDir;
 
 // Camera ------------------------------------------------------------------------
 
