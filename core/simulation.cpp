@@ -260,13 +260,12 @@ void Simulation::separate_and_retire(double t)
             const double h = s.segment_count() > 0 ? spline_length(s, tension, samples, scratch_) : 0.0;
             // Tests run at the breakaway frequency while the flame reaches the
             // intermittent region; above H_max separation is certain at once.
+            // (At most one test per frame: a frequency above the frame rate
+            // cannot be resolved by per-frame tests.)
             separation_clock_[si] += dt;
-            bool test_due = false;
             const double period = f > 0.0 ? 1.0 / f : std::numeric_limits<double>::infinity();
-            while (separation_clock_[si] >= period) {
-                separation_clock_[si] -= period;
-                test_due = true;
-            }
+            const bool test_due = separation_clock_[si] >= period;
+            if (test_due) separation_clock_[si] = std::fmod(separation_clock_[si], period);
             if (h <= hp || !(test_due || h > hmax)) continue;
             const BreakawayDraws draw = breakaway_draws(scene_.seed, s.id, separation_tests_[si]++);
             if (draw.test >= breakaway_probability(h, mean_speed_[si], f, hp, hi, hmax)) continue;
