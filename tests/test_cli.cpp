@@ -326,6 +326,9 @@ struct BadScene {
     std::string named;                  // what the problem line must contain
 };
 
+// CTest lists a parameter by what gtest prints for it: the case's name.
+void PrintTo(const BadScene& scene, std::ostream* out) { *out << scene.name; }
+
 std::string with(const std::function<void(Json&)>& edit)
 {
     Json scene = tiny_scene();
