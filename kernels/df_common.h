@@ -24,7 +24,8 @@ typedef int df_i32;
 #else
 #include <math.h>
 #include <stdint.h>
-#define DF_INLINE static inline
+/* Always inlined: a body GCC declines to inline cannot be vectorized. */
+#define DF_INLINE static inline __attribute__((always_inline))
 #define DF_GLOBAL_CONST const
 #define DF_CONSTANT const
 #define DF_UNROLL
@@ -40,7 +41,12 @@ typedef int32_t df_i32;
 DF_INLINE float df_minf(float a, float b) { return a < b ? a : b; }
 DF_INLINE float df_maxf(float a, float b) { return a > b ? a : b; }
 DF_INLINE float df_clampf(float x, float lo, float hi) { return df_minf(df_maxf(x, lo), hi); }
-DF_INLINE df_i32 df_clampi(df_i32 x, df_i32 lo, df_i32 hi) { return x < lo ? lo : (x > hi ? hi : x); }
+/* Two selects, not nested branches: GCC keeps this form branch-free. */
+DF_INLINE df_i32 df_clampi(df_i32 x, df_i32 lo, df_i32 hi)
+{
+    df_i32 y = x > lo ? x : lo;
+    return y < hi ? y : hi;
+}
 
 #define DF_PI 3.14159265358979323846f
 #define DF_TWO_PI 6.28318530717958647692f

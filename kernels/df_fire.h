@@ -38,16 +38,19 @@ DF_INLINE void df_fire_map(DF_GLOBAL_CONST float* table, float radius, float cx,
     df_i32 j = df_clampi((df_i32)s, 0, DF_TABLE_SIZE - 2);
     float f = s - (float)j;
     float g = 1.0f - f;
-    DF_GLOBAL_CONST float* a = table + j * DF_TABLE_STRIDE;
-    DF_GLOBAL_CONST float* b = a + DF_TABLE_STRIDE;
+    /* Indices, not row pointers: GCC vectorizes indexed loads as gathers. */
+    df_i32 a = j * DF_TABLE_STRIDE;
+    df_i32 b = a + DF_TABLE_STRIDE;
     float ox = radius * cx, oz = radius * cz;
-    float nx = a[DF_T_NX] * g + b[DF_T_NX] * f, ny = a[DF_T_NY] * g + b[DF_T_NY] * f, nz = a[DF_T_NZ] * g + b[DF_T_NZ] * f;
-    float bx = a[DF_T_BX] * g + b[DF_T_BX] * f, by = a[DF_T_BY] * g + b[DF_T_BY] * f, bz = a[DF_T_BZ] * g + b[DF_T_BZ] * f;
-    *x = (a[DF_T_PX] * g + b[DF_T_PX] * f) + ox * nx + oz * bx;
-    *y = (a[DF_T_PY] * g + b[DF_T_PY] * f) + ox * ny + oz * by;
-    *z = (a[DF_T_PZ] * g + b[DF_T_PZ] * f) + ox * nz + oz * bz;
-    *temperature = a[DF_T_TEMPERATURE] * g + b[DF_T_TEMPERATURE] * f;
-    *age = a[DF_T_AGE] * g + b[DF_T_AGE] * f;
+    float nx = table[a + DF_T_NX] * g + table[b + DF_T_NX] * f, ny = table[a + DF_T_NY] * g + table[b + DF_T_NY] * f,
+          nz = table[a + DF_T_NZ] * g + table[b + DF_T_NZ] * f;
+    float bx = table[a + DF_T_BX] * g + table[b + DF_T_BX] * f, by = table[a + DF_T_BY] * g + table[b + DF_T_BY] * f,
+          bz = table[a + DF_T_BZ] * g + table[b + DF_T_BZ] * f;
+    *x = (table[a + DF_T_PX] * g + table[b + DF_T_PX] * f) + ox * nx + oz * bx;
+    *y = (table[a + DF_T_PY] * g + table[b + DF_T_PY] * f) + ox * ny + oz * by;
+    *z = (table[a + DF_T_PZ] * g + table[b + DF_T_PZ] * f) + ox * nz + oz * bz;
+    *temperature = table[a + DF_T_TEMPERATURE] * g + table[b + DF_T_TEMPERATURE] * f;
+    *age = table[a + DF_T_AGE] * g + table[b + DF_T_AGE] * f;
 }
 
 /* The whole candidate: returns 1 and fills the particle when accepted. */

@@ -74,43 +74,47 @@ DF_INLINE void df_gaussian3(df_u32 key, float* g0, float* g1, float* g2)
     *g2 = m2 * c2;
 }
 
-/* One Euler substep of equation 4.1 for one point: substep is the index of
- * this substep within the frame step (it keys the diffusion noise). */
+/* Everything of one Euler substep of equation 4.1 but the wind: (wx, wy, wz)
+ * is the point's summed wind displacement over this substep (eq. 4.10), and
+ * substep the index within the frame step (it keys the diffusion noise).
+ * Split out so a backend may sum the wind fields in loops of its own. */
+DF_INLINE void df_integrate_terms(float* x, float* y, float* z, float* temperature, float* age,
+                                  float wx, float wy, float wz, float vx, float vy, float vz,
+                                  df_u32 point_key, df_u32 substep, const df_integrate_params* P)
+{
+    float T = *temperature, t = *age;
+    float dt = P->dt;
+    /* beta d(T): a Wiener increment (sqrt(dt) scaling keeps the spread
+     * independent of the substep count), amplitude proportional to T */
+    float g0, g1, g2;
+    df_gaussian3(df_mix(point_key, P->step * 4096u + substep), &g0, &g1, &g2);
+    float diff = P->diffusion_weight * P->diffusion * T * DF_SQRT(dt);
+    /* delta c(T, t): eq. 3.2 with g as a magnitude so hot points rise */
+    float lift = P->buoyancy_weight * P->thermal_expansion * P->gravity * (T - P->ambient_temperature) * t * t;
+    *x += P->wind_weight * wx + diff * g0 + P->source_weight * vx * dt;
+    *y += P->wind_weight * wy + diff * g1 + (P->source_weight * vy + lift) * dt;
+    *z += P->wind_weight * wz + diff * g2 + P->source_weight * vz * dt;
+    /* eqs. 4.2 and 4.3 */
+    *temperature = df_maxf(T - P->cooling * dt, P->ambient_temperature);
+    *age = t + P->aging * dt;
+}
+
+/* One Euler substep of equation 4.1 for one point. */
 DF_INLINE void df_integrate_substep(float* x, float* y, float* z, float* temperature, float* age,
                                     float vx, float vy, float vz, df_u32 point_key, df_u32 substep,
                                     const df_integrate_params* P, DF_CONSTANT df_wind* winds)
 {
-    float px = *x, py = *y, pz = *z, T = *temperature, t = *age;
-    float dt = P->dt;
-    float sqrt_dt = DF_SQRT(dt);
     /* alpha w(x, t): wind fields summed (eq. 4.10) */
     float wx = 0.0f, wy = 0.0f, wz = 0.0f;
     DF_UNROLL
     for (df_i32 k = 0; k < P->wind_count; ++k) {
         float dx, dy, dz;
-        df_wind_displacement(&winds[k], px, py, pz, dt, &dx, &dy, &dz);
+        df_wind_displacement(&winds[k], *x, *y, *z, P->dt, &dx, &dy, &dz);
         wx += dx;
         wy += dy;
         wz += dz;
     }
-    /* beta d(T): a Wiener increment (sqrt(dt) scaling keeps the spread
-     * independent of the substep count), amplitude proportional to T */
-    float g0, g1, g2;
-    df_gaussian3(df_mix(point_key, P->step * 4096u + substep), &g0, &g1, &g2);
-    float diff = P->diffusion_weight * P->diffusion * T * sqrt_dt;
-    /* delta c(T, t): eq. 3.2 with g as a magnitude so hot points rise */
-    float lift = P->buoyancy_weight * P->thermal_expansion * P->gravity * (T - P->ambient_temperature) * t * t;
-    px += P->wind_weight * wx + diff * g0 + P->source_weight * vx * dt;
-    py += P->wind_weight * wy + diff * g1 + (P->source_weight * vy + lift) * dt;
-    pz += P->wind_weight * wz + diff * g2 + P->source_weight * vz * dt;
-    /* eqs. 4.2 and 4.3 */
-    T = df_maxf(T - P->cooling * dt, P->ambient_temperature);
-    t = t + P->aging * dt;
-    *x = px;
-    *y = py;
-    *z = pz;
-    *temperature = T;
-    *age = t;
+    df_integrate_terms(x, y, z, temperature, age, wx, wy, wz, vx, vy, vz, point_key, substep, P);
 }
 
 /* Advances one point through every substep of a frame step. (vx, vy, vz) is

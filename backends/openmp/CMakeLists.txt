@@ -1,0 +1,11 @@
+# The OpenMP backend (linked into `dragonfire` by backends/CMakeLists.txt).
+add_library(dragonfire_openmp STATIC openmp_backend.cpp)
+target_link_libraries(dragonfire_openmp PUBLIC dragonfire_core OpenMP::OpenMP_CXX)
+# None of these flags changes a single result (no operation rounds
+# differently); they only let GCC vectorize the shared loop bodies:
+# -fno-math-errno drops the errno branch around sqrtf, -fno-trapping-math lets
+# floorf become a vector rounding instruction, and -fno-thread-jumps keeps jump
+# threading from turning the clamps' selects into branches (which blocks
+# if-conversion of df_fire_accept and the splat tone curve).
+target_compile_options(dragonfire_openmp PRIVATE -fno-math-errno -fno-trapping-math -fno-thread-jumps)
+set_target_properties(dragonfire_openmp PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -1,0 +1,398 @@
+#include "backends/openmp/openmp_backend.h"
+
+#include "kernels/df_fire.h"
+#include "kernels/df_integrate.h"
+#include "kernels/df_splat.h"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace dragonfire {
+namespace {
+
+// Work below these sizes runs on the calling thread: waking a team costs a few
+// microseconds, more than the work itself.
+constexpr std::size_t kParallelPoints = 4096;
+constexpr std::size_t kParallelCandidates = 16384;
+constexpr std::size_t kParallelSplats = 4096;
+
+// Per-thread splat accumulators together may take this much; larger images
+// use fewer threads rather than exhaust memory (a 4K image needs 133 MB each).
+constexpr std::size_t kSplatAccumulatorBudget = std::size_t(512) << 20;
+
+// Elements per `omp simd` block: small enough that a block's arrays stay in L1.
+constexpr int kBlock = 256;
+
+// Work is handed out dynamically in chunks of this many elements, so a thread
+// that the OS deschedules on a shared machine holds up one chunk, not a fixed
+// share of the whole loop.
+constexpr int kPointBlocksPerChunk = 4;              // 1,024 points
+constexpr std::uint32_t kFireChunk = 16 * kBlock;     // 4,096 candidates
+constexpr std::size_t kSplatChunk = 4096;            // particles
+
+// Pixels per merge chunk of the splat (16 KB of counts per accumulator).
+constexpr std::size_t kMergeChunk = 1024;
+
+// Grows a scratch vector geometrically, so steady state never reallocates.
+template <class T>
+void grow(std::vector<T>& v, std::size_t n)
+{
+    if (v.size() >= n) return;
+    if (v.capacity() < n) v.reserve(std::max(n, 2 * v.capacity()));
+    v.resize(n);
+}
+
+// Integration ------------------------------------------------------------------
+
+// Adds one wind field's displacement of every point of a block. The field is
+// copied with its type as a constant, so each case compiles to a loop with only
+// that field's arithmetic (df_wind_displacement evaluates every type and
+// selects; a constant type lets GCC drop the others).
+template <df_i32 kType>
+__attribute__((always_inline)) inline void add_wind(const df_wind& field, int n, const float* x, const float* y,
+                                                    const float* z, float dt, float* wx, float* wy, float* wz)
+{
+    df_wind w = field;
+    w.type = kType;
+#pragma omp simd
+    for (int i = 0; i < n; ++i) {
+        float dx, dy, dz;
+        df_wind_displacement(&w, x[i], y[i], z[i], dt, &dx, &dy, &dz);
+        wx[i] += dx;
+        wy[i] += dy;
+        wz[i] += dz;
+    }
+}
+
+// Every substep of one block of at most kBlock points, in place. Flattened:
+// the shared bodies are only `static inline` on the host, and a body GCC
+// declines to inline cannot be vectorized.
+__attribute__((flatten)) void integrate_block(const PointArrays& p, std::size_t first, int n, const df_integrate_params& P,
+                     const df_wind* winds)
+{
+    float* x = p.x + first;
+    float* y = p.y + first;
+    float* z = p.z + first;
+    float* T = p.temperature + first;
+    float* a = p.age + first;
+    const float* vx = p.vx + first;
+    const float* vy = p.vy + first;
+    const float* vz = p.vz + first;
+    const std::uint32_t* sid = p.spline_id + first;
+    const std::uint32_t* pid = p.point_id + first;
+
+    alignas(64) df_u32 key[kBlock];
+    alignas(64) float wx[kBlock], wy[kBlock], wz[kBlock];
+    const df_u32 seed = P.seed;
+#pragma omp simd
+    for (int i = 0; i < n; ++i) key[i] = df_key(seed, DF_STREAM_DIFFUSION, sid[i], pid[i]);
+
+    const float dt = P.dt;
+    for (df_i32 s = 0; s < P.substeps; ++s) {
+#pragma omp simd
+        for (int i = 0; i < n; ++i) wx[i] = wy[i] = wz[i] = 0.0f;
+        for (df_i32 k = 0; k < P.wind_count; ++k) {
+            switch (winds[k].type) {
+            case DF_WIND_UNIFORM: add_wind<DF_WIND_UNIFORM>(winds[k], n, x, y, z, dt, wx, wy, wz); break;
+            case DF_WIND_SOURCE: add_wind<DF_WIND_SOURCE>(winds[k], n, x, y, z, dt, wx, wy, wz); break;
+            case DF_WIND_SINK: add_wind<DF_WIND_SINK>(winds[k], n, x, y, z, dt, wx, wy, wz); break;
+            default: add_wind<DF_WIND_VORTEX>(winds[k], n, x, y, z, dt, wx, wy, wz); break;
+            }
+        }
+        const df_u32 substep = static_cast<df_u32>(s);
+#pragma omp simd
+        for (int i = 0; i < n; ++i)
+            df_integrate_terms(&x[i], &y[i], &z[i], &T[i], &a[i], wx[i], wy[i], wz[i], vx[i], vy[i], vz[i], key[i],
+                               substep, &P);
+    }
+}
+
+// Fire particles -----------------------------------------------------------------
+
+// A run of at most kFireChunk candidates of one spline, and where its
+// accepted particles go: they are compacted to the chunk's own slot range of
+// the stage (which starts at the chunk's first flat candidate index, so ranges
+// never overlap), then copied to `offset` in the output once every chunk's
+// count is known. Output order is therefore the serial one, whichever thread
+// ran which chunk.
+struct FireChunk {
+    std::uint32_t spline;
+    std::uint32_t first;  // candidate index within the spline
+    std::uint32_t count;
+    std::size_t stage;    // first slot in the stage
+    std::size_t accepted;
+    std::size_t offset;   // first particle in the output
+};
+
+// Struct-of-arrays staging buffers, one slot per candidate.
+struct FireStage {
+    std::vector<float> x, y, z, temperature, age;
+    void reserve_for(std::size_t candidates)
+    {
+        for (auto* v : {&x, &y, &z, &temperature, &age}) grow(*v, candidates);
+    }
+};
+
+// Candidates [c0, c0 + n) of one spline, n <= kBlock: evaluated in one
+// `omp simd` loop into block-local slots, then compacted branchlessly (every
+// slot is stored, the write index advances by the accept flag) to stage slot
+// m. Returns the new m. Flattened, so df_fire_candidate is always inlined.
+__attribute__((flatten)) std::size_t fire_block(const float* tables, const float* profiles, const df_fire_spline& spline, df_u32 c0, int n,
+                       FireStage& st, std::size_t m)
+{
+    alignas(64) float bx[kBlock], by[kBlock], bz[kBlock], bt[kBlock], ba[kBlock];
+    alignas(64) df_i32 ok[kBlock];
+    const df_fire_spline sp = spline;  // a local copy: its fields become loop invariants
+#pragma omp simd
+    for (int i = 0; i < n; ++i)
+        ok[i] = df_fire_candidate(tables, profiles, &sp, c0 + static_cast<df_u32>(i), &bx[i], &by[i], &bz[i],
+                                  &bt[i], &ba[i]);
+    float* __restrict ox = st.x.data();
+    float* __restrict oy = st.y.data();
+    float* __restrict oz = st.z.data();
+    float* __restrict ot = st.temperature.data();
+    float* __restrict oa = st.age.data();
+    for (int i = 0; i < n; ++i) {
+        ox[m] = bx[i];
+        oy[m] = by[i];
+        oz[m] = bz[i];
+        ot[m] = bt[i];
+        oa[m] = ba[i];
+        m += static_cast<std::size_t>(ok[i]);
+    }
+    return m;
+}
+
+// Splatting -----------------------------------------------------------------------
+
+// Adds one particle's fixed-point increments to an RGBA accumulator of
+// `width` pixels per row.
+__attribute__((always_inline)) inline void splat_particle(const df_splat_particle& sp, df_u32* acc, df_i32 width)
+{
+    const df_splat_particle s = sp;
+    for (df_i32 py = s.y0; py <= s.y1; ++py) {
+        df_u32* row = acc + static_cast<std::size_t>(py) * static_cast<std::size_t>(width) * 4;
+        for (df_i32 px = s.x0; px <= s.x1; ++px) {
+            df_u32 inc[4];
+            df_splat_weight(px, py, &s, inc);
+            df_u32* pixel = row + static_cast<std::size_t>(px) * 4;
+            pixel[0] += inc[0];
+            pixel[1] += inc[1];
+            pixel[2] += inc[2];
+            pixel[3] += inc[3];
+        }
+    }
+}
+
+// Splats particles [first, last) into one accumulator. Flattened, so the
+// shared prepare and weight bodies are always inlined.
+__attribute__((flatten)) void splat_range(const FireParticles& p, std::size_t first, std::size_t last,
+                                          const df_render_params& P, df_u32* acc, df_i32 width)
+{
+    const float* x = p.x.data();
+    const float* y = p.y.data();
+    const float* z = p.z.data();
+    const float* T = p.temperature.data();
+    const float* a = p.age.data();
+    for (std::size_t i = first; i < last; ++i) {
+        df_splat_particle sp;
+        if (df_splat_prepare(x[i], y[i], z[i], T[i], a[i], &P, &sp)) splat_particle(sp, acc, width);
+    }
+}
+
+// One thread's fixed-point RGBA sums; all zero between calls (the merge clears
+// what it reads), so no pass is spent clearing.
+struct alignas(64) SplatAccumulator {
+    std::vector<df_u32> counts;
+};
+
+// Backend ---------------------------------------------------------------------------
+
+class OpenMPBackend final : public Backend {
+public:
+    explicit OpenMPBackend(int threads) : threads_(threads) {}
+
+    std::string name() const override { return "openmp"; }
+    std::string description() const override
+    {
+        return "OpenMP, " + std::to_string(threads_) + (threads_ == 1 ? " thread" : " threads") + " (of " +
+               std::to_string(omp_get_num_procs()) + " hardware threads)";
+    }
+
+    void integrate(const PointArrays& p, const df_integrate_params& params, std::span<const df_wind> winds) override
+    {
+        if (params.wind_count < 0 || static_cast<std::size_t>(params.wind_count) > winds.size())
+            throw BackendError("openmp integrate: params.wind_count is " + std::to_string(params.wind_count) +
+                               " but " + std::to_string(winds.size()) + " wind fields were given");
+        const df_integrate_params P = params;
+        const df_wind* w = winds.data();
+        const std::size_t blocks = (p.count + kBlock - 1) / kBlock;
+        const std::ptrdiff_t nb = static_cast<std::ptrdiff_t>(blocks);
+#pragma omp parallel for schedule(dynamic, kPointBlocksPerChunk) num_threads(threads_) if (p.count >= kParallelPoints)
+        for (std::ptrdiff_t b = 0; b < nb; ++b) {
+            const std::size_t first = static_cast<std::size_t>(b) * kBlock;
+            const int n = static_cast<int>(std::min<std::size_t>(kBlock, p.count - first));
+            integrate_block(p, first, n, P, w);
+        }
+    }
+
+    void generate_fire(const FireRequest& request, FireParticles& out) override
+    {
+        check_fire_request(request);
+        chunks_.clear();  // keeps its capacity
+        std::size_t total = 0;
+        for (std::size_t s = 0; s < request.splines.size(); ++s) {
+            const std::uint32_t n = request.splines[s].candidates;
+            std::uint32_t first = 0;
+            while (first < n) {
+                const std::uint32_t count = std::min(kFireChunk, n - first);
+                chunks_.push_back({static_cast<std::uint32_t>(s), first, count, total, 0, 0});
+                first += count;
+                total += count;
+            }
+        }
+        stage_.reserve_for(total);
+
+        const float* tables = request.tables.data();
+        const float* profiles = request.profiles.data();
+        const df_fire_spline* splines = request.splines.data();
+        FireChunk* chunks = chunks_.data();
+        const std::ptrdiff_t nc = static_cast<std::ptrdiff_t>(chunks_.size());
+        std::size_t accepted = 0;
+#pragma omp parallel num_threads(threads_) if (total >= kParallelCandidates)
+        {
+#pragma omp for schedule(dynamic, 1)
+            for (std::ptrdiff_t c = 0; c < nc; ++c) {
+                FireChunk& ch = chunks[c];
+                std::size_t m = ch.stage;
+                for (std::uint32_t done = 0; done < ch.count; done += kBlock) {
+                    const int n = static_cast<int>(std::min<std::uint32_t>(kBlock, ch.count - done));
+                    m = fire_block(tables, profiles, splines[ch.spline], ch.first + done, n, stage_, m);
+                }
+                ch.accepted = m - ch.stage;
+            }  // implicit barrier: every count is known
+#pragma omp single
+            {
+                for (std::ptrdiff_t c = 0; c < nc; ++c) {
+                    chunks[c].offset = accepted;
+                    accepted += chunks[c].accepted;
+                }
+                out.resize(accepted);
+            }  // implicit barrier: out is sized before anyone copies
+#pragma omp for schedule(dynamic, 4) nowait
+            for (std::ptrdiff_t c = 0; c < nc; ++c) copy_chunk(chunks[c], stage_, out);
+        }
+    }
+
+    void splat(const FireParticles& particles, const df_render_params& params, Image& image) override
+    {
+        const df_render_params P = params;
+        const int width = std::max(0, P.camera.width), height = std::max(0, P.camera.height);
+        const std::size_t pixels = static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
+        // Every pixel is written by the merge below, so a same-sized image
+        // needs no clearing pass first.
+        if (image.width != width || image.height != height || image.rgba.size() != pixels * 4)
+            image.resize(width, height);
+        const std::size_t n = std::min({particles.x.size(), particles.y.size(), particles.z.size(),
+                                        particles.temperature.size(), particles.age.size()});
+        const std::size_t buffer_bytes = std::max<std::size_t>(1, pixels * 4 * sizeof(df_u32));
+        const int team = n < kParallelSplats
+                             ? 1
+                             : static_cast<int>(std::clamp<std::size_t>(kSplatAccumulatorBudget / buffer_bytes, 1,
+                                                                        static_cast<std::size_t>(threads_)));
+        if (accumulators_.size() < static_cast<std::size_t>(team)) accumulators_.resize(static_cast<std::size_t>(team));
+        for (int i = 0; i < team; ++i) grow(accumulators_[static_cast<std::size_t>(i)].counts, pixels * 4);
+
+        float* rgba = image.rgba.data();
+        SplatAccumulator* accs = accumulators_.data();
+        const std::ptrdiff_t particle_chunks = static_cast<std::ptrdiff_t>((n + kSplatChunk - 1) / kSplatChunk);
+        const std::ptrdiff_t pixel_chunks = static_cast<std::ptrdiff_t>((pixels + kMergeChunk - 1) / kMergeChunk);
+#pragma omp parallel num_threads(team) if (team > 1)
+        {
+            const int nt = omp_get_num_threads();
+            df_u32* acc = accs[omp_get_thread_num()].counts.data();
+            // Integer sums do not depend on which thread added what, so
+            // particles can go to whichever thread is free.
+#pragma omp for schedule(dynamic, 1)
+            for (std::ptrdiff_t c = 0; c < particle_chunks; ++c) {
+                const std::size_t first = static_cast<std::size_t>(c) * kSplatChunk;
+                splat_range(particles, first, std::min(n, first + kSplatChunk), P, acc, width);
+            }  // implicit barrier: every particle is in some accumulator
+            // Merge chunk by chunk (each stays in L1): add every accumulator
+            // into the first, clearing what was read, then the tone curve.
+            df_u32* total = accs[0].counts.data();
+#pragma omp for schedule(dynamic, 8) nowait
+            for (std::ptrdiff_t c = 0; c < pixel_chunks; ++c) {
+                const std::size_t c0 = static_cast<std::size_t>(c) * kMergeChunk;
+                const std::size_t c1 = std::min(pixels, c0 + kMergeChunk);
+                df_u32* sum = total + c0 * 4;
+                const std::ptrdiff_t len = static_cast<std::ptrdiff_t>((c1 - c0) * 4);
+                for (int k = 1; k < nt; ++k) {
+                    df_u32* other = accs[k].counts.data() + c0 * 4;
+#pragma omp simd
+                    for (std::ptrdiff_t j = 0; j < len; ++j) {
+                        sum[j] += other[j];
+                        other[j] = 0u;
+                    }
+                }
+                float* out = rgba + c0 * 4;
+                const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(c1 - c0);
+#pragma omp simd
+                for (std::ptrdiff_t i = 0; i < count; ++i)
+                    df_splat_finish(sum[4 * i], sum[4 * i + 1], sum[4 * i + 2], sum[4 * i + 3], &P, out + 4 * i);
+                std::fill(sum, sum + len, 0u);
+            }
+        }
+    }
+
+private:
+    static void check_fire_request(const FireRequest& request)
+    {
+        const std::size_t table_floats = static_cast<std::size_t>(DF_TABLE_SIZE) * DF_TABLE_STRIDE;
+        for (std::size_t s = 0; s < request.splines.size(); ++s) {
+            const df_fire_spline& sp = request.splines[s];
+            const std::string where = "openmp generate_fire: splines[" + std::to_string(s) + "]";
+            if (std::size_t(sp.table_offset) + table_floats > request.tables.size())
+                throw BackendError(where + ".table_offset " + std::to_string(sp.table_offset) +
+                                   " leaves no room for a table in " + std::to_string(request.tables.size()) +
+                                   " floats (expected offset + " + std::to_string(table_floats) + " <= size)");
+            if (sp.profile_size < 2 || std::size_t(sp.profile_offset) + sp.profile_size > request.profiles.size())
+                throw BackendError(where + ": profile of " + std::to_string(sp.profile_size) + " samples at " +
+                                   std::to_string(sp.profile_offset) + " does not fit " +
+                                   std::to_string(request.profiles.size()) +
+                                   " profile floats (expected >= 2 samples inside the profiles)");
+        }
+    }
+
+    static void copy_chunk(const FireChunk& ch, const FireStage& st, FireParticles& out)
+    {
+        std::copy_n(st.x.data() + ch.stage, ch.accepted, out.x.data() + ch.offset);
+        std::copy_n(st.y.data() + ch.stage, ch.accepted, out.y.data() + ch.offset);
+        std::copy_n(st.z.data() + ch.stage, ch.accepted, out.z.data() + ch.offset);
+        std::copy_n(st.temperature.data() + ch.stage, ch.accepted, out.temperature.data() + ch.offset);
+        std::copy_n(st.age.data() + ch.stage, ch.accepted, out.age.data() + ch.offset);
+    }
+
+    int threads_;
+    std::vector<FireChunk> chunks_;
+    FireStage stage_;
+    std::vector<SplatAccumulator> accumulators_;  // one per splatting thread
+};
+
+}  // namespace
+
+std::unique_ptr<Backend> make_openmp_backend(const BackendOptions& options)
+{
+    if (options.threads < 0)
+        throw BackendError("openmp: --threads " + std::to_string(options.threads) +
+                           " is negative (expected 0 for all hardware threads, or a positive count)");
+    const int threads = options.threads == 0 ? omp_get_num_procs() : options.threads;
+    return std::make_unique<OpenMPBackend>(threads);
+}
+
+}  // namespace dragonfire

@@ -1,0 +1,61 @@
+// The whole simulation step (no rendering, no files) of the thesis' case: one
+// emitter, one spline, ~15 segments alive, 100,000 candidates per segment.
+#include "bench/bench_common.h"
+
+#include "core/scene.h"
+#include "core/simulation.h"
+
+namespace dragonfire::bench {
+namespace {
+
+Scene thesis_scene()
+{
+    Scene s;
+    s.fps = 24.0;
+    s.substeps = 2;
+    s.fire.particles_per_segment = 100000;
+    // A segment is born every frame and its points die at max_age, so
+    // (max_age - start_age) * fps = 15 frames keeps 15 segments alive; no
+    // separation, so the count stays there.
+    s.dynamics.start_age = 0.1f;
+    s.dynamics.max_age = 0.1f + 15.0f / 24.0f;
+    s.separation.enabled = false;
+    EmitterSettings e;
+    e.name = "thesis";
+    e.radius = 0.05f;
+    e.splines = 1;
+    s.emitters.push_back(e);
+    WindSettings breeze;
+    breeze.type = WindType::uniform;
+    breeze.strength = 0.15f;
+    breeze.direction = glm::vec3(1.0f, 0.0f, 0.0f);
+    s.wind.push_back(breeze);
+    return s;
+}
+
+}  // namespace
+
+void register_step_benchmarks()
+{
+    for (const NamedBackend& b : backends()) {
+        const std::string name = "step/" + b.name + "/thesis";
+        benchmark::RegisterBenchmark(name.c_str(), [b](benchmark::State& state) {
+            Simulation sim(thesis_scene(), *b.backend);
+            for (int i = 0; i < 40; ++i) sim.step();  // grow to the steady 15 segments
+            std::int64_t particles = 0, segments = 0;
+            for (auto _ : state) {
+                state.SetIterationTime(timed([&] { sim.step(); }));
+                particles += std::int64_t(sim.stats().fire_particles);
+                segments += sim.stats().segments;
+            }
+            // Items: steps. Bytes: the fire particles written (20 B each), the
+            // bulk of a step's output; spline points are a few hundred.
+            state.SetItemsProcessed(state.iterations());
+            state.SetBytesProcessed(particles * 20);
+            state.counters["segments"] = double(segments) / double(state.iterations());
+            state.counters["fire_particles"] = double(particles) / double(state.iterations());
+        })->UseManualTime()->Unit(benchmark::kMillisecond);
+    }
+}
+
+}  // namespace dragonfire::bench
