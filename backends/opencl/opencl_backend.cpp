@@ -66,6 +66,9 @@ private:
     cl_mem reserve(DeviceArray& array, std::size_t bytes);
     void upload(DeviceArray& array, const void* host, std::size_t bytes);
     void download(DeviceArray& array, void* host, std::size_t bytes);
+    // Several arrays with one wait: queued reads, the last one blocking (the
+    // queue is in order), instead of a blocking round trip per array.
+    void download_all(DeviceArray* arrays, void* const* hosts, int count, std::size_t bytes);
     void launch(const ClKernel& k, std::size_t global, std::size_t local, const char* what);
     // offset[i] = count[0] + ... + count[i - 1] for i <= n, on the device.
     void exclusive_scan(DeviceArray& count, DeviceArray& offset, std::size_t n);
@@ -284,6 +287,17 @@ void OpenCLBackendImpl::download(DeviceArray& array, void* host, std::size_t byt
     }
 }
 
+void OpenCLBackendImpl::download_all(DeviceArray* arrays, void* const* hosts, int count, std::size_t bytes)
+{
+    if (bytes == 0) return;
+    for (int i = 0; i < count; ++i) {
+        transfer_bytes_ += bytes;
+        const cl_bool blocking = i + 1 == count ? CL_TRUE : CL_FALSE;
+        cl_check(clEnqueueReadBuffer(queue_.get(), arrays[i].mem.get(), blocking, 0, bytes, hosts[i], 0, nullptr, nullptr),
+                 "clEnqueueReadBuffer");
+    }
+}
+
 void OpenCLBackendImpl::launch(const ClKernel& k, std::size_t global, std::size_t local, const char* what)
 {
     if (global == 0) return;
@@ -362,7 +376,8 @@ void OpenCLBackendImpl::integrate(const PointArrays& p, const df_integrate_param
         arg(k, 13, static_cast<cl_uint>(s));
         launch(k, p.count, program.group, "clEnqueueNDRangeKernel df_integrate_points");
     }
-    for (int i = 0; i < 5; ++i) download(point_[i], state[i], bytes);
+    void* const hosts[5] = {state[0], state[1], state[2], state[3], state[4]};
+    download_all(point_, hosts, 5, bytes);
 }
 
 // Fire particles ----------------------------------------------------------------
@@ -432,8 +447,8 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
                                  sizeof accepted, &accepted, 0, nullptr, nullptr),
              "clEnqueueReadBuffer (fire particle count)");
     out.resize(accepted);
-    std::vector<float>* columns[5] = {&out.x, &out.y, &out.z, &out.temperature, &out.age};
-    for (int i = 0; i < 5; ++i) download(fire_out_[i], columns[i]->data(), accepted * sizeof(float));
+    void* const columns[5] = {out.x.data(), out.y.data(), out.z.data(), out.temperature.data(), out.age.data()};
+    download_all(fire_out_, columns, 5, accepted * sizeof(float));
 }
 
 // Splat ---------------------------------------------------------------------
