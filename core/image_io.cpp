@@ -72,6 +72,13 @@ void write_png(const Image& image, const std::filesystem::path& file, const std:
     // linear image exactly (up to 8-bit rounding).
     const std::size_t pixels = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
     std::vector<std::uint8_t> bytes(pixels * 4);
+    std::uint8_t empty[4] = {0, 0, 0, 0};
+    if (background) {
+        empty[0] = to_byte(srgb_encode(std::min(sanitize(background->x), 1.0f)));
+        empty[1] = to_byte(srgb_encode(std::min(sanitize(background->y), 1.0f)));
+        empty[2] = to_byte(srgb_encode(std::min(sanitize(background->z), 1.0f)));
+        empty[3] = 255;
+    }
     for (std::size_t i = 0; i < pixels; ++i) {
         const float* px = image.rgba.data() + i * 4;
         const float r = std::min(sanitize(px[0]), 1.0f);
@@ -79,7 +86,9 @@ void write_png(const Image& image, const std::filesystem::path& file, const std:
         const float b = std::min(sanitize(px[2]), 1.0f);
         const float a = std::max({std::min(sanitize(px[3]), 1.0f), r, g, b});
         std::uint8_t* out = bytes.data() + i * 4;
-        if (background) {
+        if (background && px[3] <= 0.0f && r <= 0.0f && g <= 0.0f && b <= 0.0f) {
+            std::copy(empty, empty + 4, out);  // most of a frame: no fire
+        } else if (background) {
             // Premultiplied "over": the background shows through 1 - coverage.
             const float cover = std::min(sanitize(px[3]), 1.0f);
             out[0] = to_byte(srgb_encode(std::min(r + background->x * (1.0f - cover), 1.0f)));
@@ -97,6 +106,9 @@ void write_png(const Image& image, const std::filesystem::path& file, const std:
     }
     OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::UINT8);
     spec.attribute("oiio:ColorSpace", "sRGB");
+    // zlib level 1: frames of a flame on black compress almost as well as at
+    // the default 6, several times faster (the write dominated each frame).
+    spec.attribute("png:compressionLevel", 1);
     // The bytes are already straight alpha: OIIO must not unpremultiply again.
     spec.attribute("oiio:UnassociatedAlpha", 1);
     write_atomically(file, [&](const std::filesystem::path& tmp) {
