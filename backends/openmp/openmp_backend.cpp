@@ -1,5 +1,7 @@
 #include "backends/openmp/openmp_backend.h"
 
+#include "backends/splat_accumulate.h"
+
 #include "kernels/df_fire.h"
 #include "kernels/df_integrate.h"
 #include "kernels/df_splat.h"
@@ -170,25 +172,6 @@ __attribute__((flatten)) std::size_t fire_block(const float* tables, const float
 
 // Splatting -----------------------------------------------------------------------
 
-// Adds one particle's fixed-point increments to an RGBA accumulator of
-// `width` pixels per row.
-__attribute__((always_inline)) inline void splat_particle(const df_splat_particle& sp, df_u32* acc, df_i32 width)
-{
-    const df_splat_particle s = sp;
-    for (df_i32 py = s.y0; py <= s.y1; ++py) {
-        df_u32* row = acc + static_cast<std::size_t>(py) * static_cast<std::size_t>(width) * 4;
-        for (df_i32 px = s.x0; px <= s.x1; ++px) {
-            df_u32 inc[4];
-            df_splat_weight(px, py, &s, inc);
-            df_u32* pixel = row + static_cast<std::size_t>(px) * 4;
-            pixel[0] += inc[0];
-            pixel[1] += inc[1];
-            pixel[2] += inc[2];
-            pixel[3] += inc[3];
-        }
-    }
-}
-
 // Splats particles [first, last) into one accumulator. Flattened, so the
 // shared prepare and weight bodies are always inlined.
 __attribute__((flatten)) void splat_range(const FireParticles& p, std::size_t first, std::size_t last,
@@ -201,7 +184,7 @@ __attribute__((flatten)) void splat_range(const FireParticles& p, std::size_t fi
     const float* a = p.age.data();
     for (std::size_t i = first; i < last; ++i) {
         df_splat_particle sp;
-        if (df_splat_prepare(x[i], y[i], z[i], T[i], a[i], &P, &sp)) splat_particle(sp, acc, width);
+        if (df_splat_prepare(x[i], y[i], z[i], T[i], a[i], &P, &sp)) splat_accumulate(sp, acc, width);
     }
 }
 

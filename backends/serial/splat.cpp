@@ -2,6 +2,7 @@
 // tone curve per pixel. Other backends must reproduce it bit for bit.
 #include "backends/serial/serial_backend.h"
 
+#include "backends/splat_accumulate.h"
 #include "kernels/df_splat.h"
 
 #include <algorithm>
@@ -29,18 +30,7 @@ void splat_serial(const FireParticles& particles, const df_render_params& params
         if (!df_splat_prepare(particles.x[i], particles.y[i], particles.z[i], particles.temperature[i],
                               particles.age[i], &params, &s))
             continue;
-        for (df_i32 py = s.y0; py <= s.y1; ++py) {
-            df_u32* row = sums.data() + static_cast<std::size_t>(py) * static_cast<std::size_t>(width) * 4;
-            for (df_i32 px = s.x0; px <= s.x1; ++px) {
-                df_u32 inc[4];
-                df_splat_weight(px, py, &s, inc);
-                df_u32* sum = row + static_cast<std::size_t>(px) * 4;
-                sum[0] += inc[0];
-                sum[1] += inc[1];
-                sum[2] += inc[2];
-                sum[3] += inc[3];
-            }
-        }
+        splat_accumulate(s, sums.data(), width);
     }
 
     for (std::size_t i = 0; i < pixels; ++i) {
