@@ -25,12 +25,12 @@ double ms_since(Clock::time_point start)
 }
 
 // Base offset of spline j of an emitter with n splines: a golden-angle
-// spiral over the inner half of the burning surface, so several splines of
+// spiral over the inner 80 % of the burning surface, so several splines of
 // one emitter start apart and merge visually (thesis 4.3.1).
 glm::vec3 base_offset(int j, int n, float radius)
 {
     if (n <= 1) return glm::vec3(0.0f);
-    const float rho = 0.5f * radius * std::sqrt((float(j) + 0.5f) / float(n));
+    const float rho = 0.8f * radius * std::sqrt((float(j) + 0.5f) / float(n));
     const float phi = float(j) * 2.39996323f;
     return {rho * std::cos(phi), 0.0f, rho * std::sin(phi)};
 }
