@@ -20,8 +20,7 @@ float build_arc_table(const Spline& spline, float tension, int samples, Resample
 {
     constexpr int N = DF_TABLE_SIZE;
     const auto& pts = spline.points;
-    scratch.positions.resize(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) scratch.positions[i] = pts[i].position;
+    spline_positions(spline, scratch.positions);
     CurveSamples& cs = scratch.samples;
     sample_curve(scratch.positions, tension, samples, cs);
     const float length = cs.arc_length.empty() ? 0.0f : cs.arc_length.back();
@@ -34,15 +33,12 @@ float build_arc_table(const Spline& spline, float tension, int samples, Resample
         float temperature = pts.empty() ? 0.0f : pts[0].temperature;
         float age = pts.empty() ? 0.0f : pts[0].age;
         if (pts.size() >= 2 && length > 0.0f) {
-            const CurveLocation loc = locate_arc_length(cs, length * float(e) / float(N - 1));
-            const std::size_t j1 = std::min(loc.index + 1, cs.position.size() - 1);
-            p = cs.position[loc.index] + (cs.position[j1] - cs.position[loc.index]) * loc.fraction;
-            const float param =
-                cs.piece_param[loc.index] + (cs.piece_param[j1] - cs.piece_param[loc.index]) * loc.fraction;
-            const std::size_t k = std::min<std::size_t>(std::size_t(param), pts.size() - 2);
-            const float f = param - float(k);
-            temperature = pts[k].temperature + (pts[k + 1].temperature - pts[k].temperature) * f;
-            age = pts[k].age + (pts[k + 1].age - pts[k].age) * f;
+            const ArcPoint q = arc_point(cs, length * float(e) / float(N - 1), pts.size() - 2);
+            SplinePoint at;
+            interpolate_attributes(pts[q.piece], pts[q.piece + 1], q.fraction, at);
+            p = q.position;
+            temperature = at.temperature;
+            age = at.age;
         }
         pos[e] = p;
         row[DF_T_PX] = p.x;

@@ -76,9 +76,17 @@ CurveLocation locate_arc_length(const CurveSamples& samples, float s)
     return {i, span > 0.0f ? (s - a[i]) / span : 0.0f};
 }
 
-namespace {
+ArcPoint arc_point(const CurveSamples& samples, float s, std::size_t last_piece)
+{
+    const CurveLocation loc = locate_arc_length(samples, s);
+    const std::size_t j = loc.index;
+    const std::size_t j1 = std::min(j + 1, samples.position.size() - 1);
+    const float param = samples.piece_param[j] + (samples.piece_param[j1] - samples.piece_param[j]) * loc.fraction;
+    const std::size_t piece = std::min<std::size_t>(std::size_t(param), last_piece);
+    return {samples.position[j] + (samples.position[j1] - samples.position[j]) * loc.fraction, piece,
+            param - float(piece)};
+}
 
-// The attributes of a point between old points i and i + 1 at fraction f.
 void interpolate_attributes(const SplinePoint& a, const SplinePoint& b, float f, SplinePoint& out)
 {
     out.temperature = a.temperature + (b.temperature - a.temperature) * f;
@@ -86,13 +94,11 @@ void interpolate_attributes(const SplinePoint& a, const SplinePoint& b, float f,
     out.velocity = a.velocity + (b.velocity - a.velocity) * f;
 }
 
-void gather_positions(const Spline& spline, std::vector<glm::vec3>& positions)
+void spline_positions(const Spline& spline, std::vector<glm::vec3>& positions)
 {
     positions.resize(spline.points.size());
     for (std::size_t i = 0; i < spline.points.size(); ++i) positions[i] = spline.points[i].position;
 }
-
-}  // namespace
 
 namespace {
 
@@ -100,7 +106,7 @@ void resample_pass(Spline& spline, float tension, int samples, ResampleScratch& 
 {
     auto& pts = spline.points;
     if (pts.size() < 3) return;
-    gather_positions(spline, scratch.positions);
+    spline_positions(spline, scratch.positions);
     scratch.old_points.assign(pts.begin(), pts.end());
     const std::span<const glm::vec3> all(scratch.positions);
 
@@ -118,15 +124,10 @@ void resample_pass(Spline& spline, float tension, int samples, ResampleScratch& 
             const float length = cs.arc_length.back();
             for (std::size_t k = 1; k <= inner; ++k) {
                 const float s = length * float(k) / float(inner + 1);
-                const CurveLocation loc = locate_arc_length(cs, s);
-                const std::size_t j = loc.index;
-                const std::size_t j1 = std::min(j + 1, cs.position.size() - 1);
+                const ArcPoint q = arc_point(cs, s, end - 1);
                 SplinePoint& out = pts[start + k];
-                out.position = cs.position[j] + (cs.position[j1] - cs.position[j]) * loc.fraction;
-                const float param = cs.piece_param[j] + (cs.piece_param[j1] - cs.piece_param[j]) * loc.fraction;
-                const std::size_t piece = std::min<std::size_t>(std::size_t(param), end - 1);
-                interpolate_attributes(scratch.old_points[piece], scratch.old_points[piece + 1],
-                                       param - float(piece), out);
+                out.position = q.position;
+                interpolate_attributes(scratch.old_points[q.piece], scratch.old_points[q.piece + 1], q.fraction, out);
             }
         }
         start = end;
@@ -147,7 +148,7 @@ void resample_spline(Spline& spline, float tension, int samples, ResampleScratch
 float spline_length(const Spline& spline, float tension, int samples, ResampleScratch& scratch)
 {
     float length = 0.0f;
-    gather_positions(spline, scratch.positions);
+    spline_positions(spline, scratch.positions);
     const std::span<const glm::vec3> all(scratch.positions);
     for (std::size_t i = 0; i + 1 < all.size(); ++i) length += piece_length(curve_piece(all, i), tension, samples);
     return length;

@@ -52,6 +52,22 @@ struct CurveLocation {
 };
 CurveLocation locate_arc_length(const CurveSamples& samples, float s);
 
+// The point at arc length s of sampled curve, and where it lies between the
+// polyline's points: piece (clamped to last_piece) and the fraction within it.
+struct ArcPoint {
+    glm::vec3 position;
+    std::size_t piece;
+    float fraction;
+};
+ArcPoint arc_point(const CurveSamples& samples, float s, std::size_t last_piece);
+
+// Temperature, age and inherited velocity at fraction f from a to b, into out
+// (its position, end-point flag and id are left alone).
+void interpolate_attributes(const SplinePoint& a, const SplinePoint& b, float f, SplinePoint& out);
+
+// The positions of a spline's points, in order.
+void spline_positions(const Spline& spline, std::vector<glm::vec3>& positions);
+
 // Algorithm 5.1 on every segment of a spline: control points are moved to
 // evenly spaced arc lengths of the segment's curve; end points stay. Their
 // temperature, age and velocity are interpolated at the new places. Two

@@ -6,7 +6,6 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
-#include <vector>
 
 namespace dragonfire {
 
@@ -38,24 +37,18 @@ BreakawayDraws breakaway_draws(std::uint32_t seed, std::uint32_t spline_id, std:
     return d;
 }
 
-Spline split_spline(Spline& spline, float cut_length, float tension, int samples)
+Spline split_spline(Spline& spline, float cut_length, float tension, int samples, ResampleScratch& scratch)
 {
     auto& pts = spline.points;
-    std::vector<glm::vec3> positions(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) positions[i] = pts[i].position;
-    CurveSamples cs;
-    sample_curve(positions, tension, samples, cs);
-    const CurveLocation loc = locate_arc_length(cs, cut_length);
-    const std::size_t j1 = std::min(loc.index + 1, cs.position.size() - 1);
-    const float param = cs.piece_param[loc.index] + (cs.piece_param[j1] - cs.piece_param[loc.index]) * loc.fraction;
-    const std::size_t k = std::min<std::size_t>(std::size_t(param), pts.size() - 2);
-    const float f = std::clamp(param - float(k), 0.0f, 1.0f);
+    spline_positions(spline, scratch.positions);
+    sample_curve(scratch.positions, tension, samples, scratch.samples);
+    const ArcPoint q = arc_point(scratch.samples, cut_length, pts.size() - 2);
+    const std::size_t k = q.piece;
+    const float f = std::clamp(q.fraction, 0.0f, 1.0f);
 
     SplinePoint cut;
-    cut.position = cs.position[loc.index] + (cs.position[j1] - cs.position[loc.index]) * loc.fraction;
-    cut.velocity = pts[k].velocity + (pts[k + 1].velocity - pts[k].velocity) * f;
-    cut.temperature = pts[k].temperature + (pts[k + 1].temperature - pts[k].temperature) * f;
-    cut.age = pts[k].age + (pts[k + 1].age - pts[k].age) * f;
+    cut.position = q.position;
+    interpolate_attributes(pts[k], pts[k + 1], f, cut);
     cut.end_point = true;
 
     Spline plume;
@@ -75,7 +68,7 @@ Spline split_spline(Spline& spline, float cut_length, float tension, int samples
     plume.next_point_id = static_cast<std::uint32_t>(plume.points.size());
     plume.points.back().end_point = true;
 
-    const std::size_t keep = on_upper ? k + 2 : (on_lower ? k + 1 : k + 1);
+    const std::size_t keep = on_upper ? k + 2 : k + 1;
     pts.resize(keep);
     if (!on_upper && !on_lower) {
         cut.id = spline.next_point_id++;

@@ -4,6 +4,7 @@
 // distributed height, the part above becoming a short-lived buoyant plume.
 #pragma once
 
+#include "core/catmull_rom.h"
 #include "core/scene.h"
 #include "core/spline.h"
 
@@ -39,7 +40,8 @@ BreakawayDraws breakaway_draws(std::uint32_t seed, std::uint32_t spline_id, std:
 // Cuts spline at arc length cut_length (0 < cut_length < its length). The lower
 // part stays in `spline` ending in a new end point at the cut; the returned
 // spline is the upper part starting with a copy of that point. Attributes at
-// the cut are interpolated. The plume is not re-sampled (3.6).
-Spline split_spline(Spline& spline, float cut_length, float tension, int samples);
+// the cut are interpolated. The plume is not re-sampled (3.6). scratch is
+// reused between calls.
+Spline split_spline(Spline& spline, float cut_length, float tension, int samples, ResampleScratch& scratch);
 
 }  // namespace dragonfire

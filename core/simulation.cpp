@@ -45,6 +45,7 @@ Simulation::Simulation(const Scene& scene, Backend& backend) : scene_(scene), ba
             s.id = next_spline_id_++;
             s.emitter = static_cast<int>(e);
             splines_.push_back(std::move(s));
+            emitter_slot_.push_back(j);
         }
     }
     attached_count_ = splines_.size();
@@ -190,12 +191,10 @@ void Simulation::emit(double t)
     for (std::size_t si = 0; si < attached_count_; ++si) {
         Spline& s = splines_[si];
         const EmitterSettings& em = scene_.emitters[s.emitter];
-        int index_in_emitter = 0;
-        for (std::size_t k = 0; k < si; ++k) index_in_emitter += splines_[k].emitter == s.emitter ? 1 : 0;
         const glm::vec3 velocity = emitter_velocity(em, t);
 
         SplinePoint base;
-        base.position = em.position.at(t) + base_offset(index_in_emitter, em.splines, em.radius.at(t));
+        base.position = em.position.at(t) + base_offset(emitter_slot_[si], em.splines, em.radius.at(t));
         base.velocity = -velocity;  // thesis 3.4 / 4.4: new points inherit -V
         base.temperature = start_temperature;
         base.age = start_age;
@@ -275,7 +274,7 @@ void Simulation::separate_and_retire(double t)
             // more than H_max standing: H_max is the flame's height limit.
             const double cut = std::clamp(mu + sigma * draw.normal, hp, std::min(0.98 * h, hmax));
             if (cut <= 0.0) continue;
-            Spline plume = split_spline(s, static_cast<float>(cut), tension, samples);
+            Spline plume = split_spline(s, static_cast<float>(cut), tension, samples, scratch_);
             ++separations_this_frame_;
             if (plume.points.size() < 2) continue;
             plume.id = next_spline_id_++;

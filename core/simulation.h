@@ -70,6 +70,7 @@ private:
     // Attached splines come first (fixed, emitter by emitter), plumes after.
     std::vector<Spline> splines_;
     std::size_t attached_count_ = 0;
+    std::vector<int> emitter_slot_;  // per attached spline: its index within its emitter
     // Per attached spline: time since the last breakaway test, tests so far
     // (keys their random numbers) and mean control-point speed |Vc|.
     std::vector<double> separation_clock_;

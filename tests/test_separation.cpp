@@ -105,7 +105,7 @@ TEST(Separation, SplitCutsAtTheRequestedArcLength)
     Spline s = straight(4, 3);  // 17 points, 1.6 m
     ResampleScratch scratch;
     const float total = spline_length(s, 0.5f, 100, scratch);
-    const Spline plume = split_spline(s, 0.73f, 0.5f, 100);
+    const Spline plume = split_spline(s, 0.73f, 0.5f, 100, scratch);
     EXPECT_NEAR(spline_length(s, 0.5f, 100, scratch), 0.73f, 1e-4f);
     EXPECT_NEAR(spline_length(plume, 0.5f, 100, scratch), total - 0.73f, 1e-4f);
     EXPECT_TRUE(plume.separated);
@@ -122,7 +122,8 @@ TEST(Separation, SplitOnAnExistingPointAddsNoZeroLengthPiece)
 {
     Spline s = straight(4, 3);
     const std::size_t before = s.points.size();
-    const Spline plume = split_spline(s, 0.8f, 0.5f, 100);  // exactly point 8
+    ResampleScratch scratch;
+    const Spline plume = split_spline(s, 0.8f, 0.5f, 100, scratch);  // exactly point 8
     EXPECT_EQ(s.points.size() + plume.points.size(), before + 1);
     for (std::size_t i = 1; i < plume.points.size(); ++i) EXPECT_NE(plume.points[i].position, plume.points[i - 1].position);
 }
