@@ -7,7 +7,7 @@ export DEBIAN_FRONTEND=noninteractive
 $SUDO apt-get update -qq
 $SUDO apt-get install -y -qq --no-install-recommends \
   build-essential cmake ninja-build pkg-config \
-  libopenimageio-dev nlohmann-json3-dev libglm-dev libcli11-dev \
+  libopenimageio-dev openimageio-tools nlohmann-json3-dev libglm-dev libcli11-dev \
   libgtest-dev libgmock-dev libbenchmark-dev \
   ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo \
   clang

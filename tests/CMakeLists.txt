@@ -7,10 +7,14 @@ set(DRAGONFIRE_TEST_SOURCES
   test_backend_equivalence.cpp
   test_catmull_rom.cpp
   test_cli.cpp
+  test_cli_options.cpp
+  test_docs_examples.cpp
   test_dynamics.cpp
   test_fire.cpp
+  test_hostile_scene.cpp
   test_math.cpp
   test_opencl.cpp
+  test_output_safety.cpp
   test_outputs.cpp
   test_render.cpp
   test_rng.cpp

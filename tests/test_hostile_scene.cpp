@@ -1,0 +1,2 @@
+// Regression tests; filled in by the hardening work (issue 6).
+#include <gtest/gtest.h>
