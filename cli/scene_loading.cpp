@@ -3,63 +3,56 @@
 #include "cli/diagnostics.h"
 #include "core/scene_parse.h"
 
-#include <nlohmann/json.hpp>
-
-#include <fstream>
+#include <algorithm>
 #include <iostream>
-#include <iterator>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace dragonfire::cli {
 
 namespace {
 
-std::optional<std::string> read_text(const std::filesystem::path& file)
-{
-    std::ifstream in(file, std::ios::binary);
-    if (!in) return std::nullopt;
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
+const char* plural(std::size_t n) { return n == 1 ? "problem" : "problems"; }
 
-// Re-validates the file's JSON with the overrides written into it, so an
-// override is held to exactly the file's rules. Keeps `parsed` when the text
-// cannot be re-read (the file changed underneath us) with the overrides set
-// directly: the command line has already range-checked them.
-SceneParseResult apply_overrides(const std::filesystem::path& file, SceneParseResult parsed,
-                                 const SceneOverrides& overrides)
+// Applies --frames and --seed to the parsed scene. A problem in an overridden
+// value names the option the user typed.
+void apply_command_line(SceneParseResult& result, const SceneOverrides& overrides)
 {
-    const std::optional<std::string> text = read_text(file);
-    nlohmann::json json;
-    if (text) json = nlohmann::json::parse(*text, nullptr, /*allow_exceptions=*/false, /*ignore_comments=*/true);
-    if (!text || !json.is_object()) {
-        if (overrides.frames) parsed.scene->frames = *overrides.frames;
-        if (overrides.seed) parsed.scene->seed = *overrides.seed;
-        return parsed;
-    }
-    if (overrides.frames) json["frames"] = *overrides.frames;
-    if (overrides.seed) json["seed"] = *overrides.seed;
-    SceneParseResult result = parse_scene_text(json.dump());
-    // Problems in an overridden value name the option the user typed.
-    for (SceneProblem& problem : result.problems) {
+    TopLevelOverrides values;
+    if (overrides.frames) values.frames = *overrides.frames;
+    if (overrides.seed) values.seed = *overrides.seed;
+    std::vector<SceneProblem> problems = apply_overrides(*result.scene, values);
+    if (problems.empty()) return;
+    for (SceneProblem& problem : problems) {
         if (overrides.frames && problem.path == "frames") problem.path = "--frames";
         if (overrides.seed && problem.path == "seed") problem.path = "--seed";
     }
-    return result;
+    result.scene.reset();
+    result.problems = std::move(problems);
+}
+
+void print_problems(const std::filesystem::path& file, const SceneParseResult& result, ProblemLines lines)
+{
+    auto print = [&](const std::string& line) {
+        if (lines == ProblemLines::prefixed) print_error(line);
+        else std::cerr << line << '\n';
+    };
+    const std::size_t total = result.problem_count();
+    const std::size_t shown = std::min(result.problems.size(), kMaxPrintedProblems);
+    for (std::size_t i = 0; i < shown; ++i) print(result.problems[i].line());
+    if (total > shown) print("... and " + std::to_string(total - shown) + " more " + plural(total - shown));
+    print_error(echo_text(file.string(), 4096) + ": scene rejected (" + std::to_string(total) + " " + plural(total) + ")");
 }
 
 }  // namespace
 
-std::optional<Scene> load_scene(const std::filesystem::path& file, const SceneOverrides& overrides)
+std::optional<Scene> load_scene(const std::filesystem::path& file, const SceneOverrides& overrides, ProblemLines lines)
 {
     SceneParseResult result = parse_scene_file(file);
-    if (result.problems.empty() && (overrides.frames || overrides.seed)) {
-        result = apply_overrides(file, std::move(result), overrides);
-    }
-    if (!result.problems.empty() || !result.scene) {
-        for (const SceneProblem& problem : result.problems) std::cerr << problem.line() << '\n';
-        const std::size_t n = result.problems.size();
-        print_error(file.string() + ": scene rejected (" + std::to_string(n) +
-                    (n == 1 ? " problem" : " problems") + ")");
+    if (result.scene && (overrides.frames || overrides.seed)) apply_command_line(result, overrides);
+    if (!result.scene) {
+        print_problems(file, result, lines);
         return std::nullopt;
     }
     return std::move(result.scene);

@@ -1,9 +1,10 @@
 // Reads and validates a scene for a command, with the command-line overrides
-// applied before validation so they are checked by the same rules as the file.
+// applied to the parsed scene and checked by the same rules as the file.
 #pragma once
 
 #include "core/scene.h"
 
+#include <cstddef>
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -15,8 +16,18 @@ struct SceneOverrides {
     std::optional<std::uint32_t> seed;   // --seed
 };
 
-// The valid scene, or nullopt after printing every problem to stderr, one
-// `json.path: what is wrong (expected ...)` line each, then a summary line.
-std::optional<Scene> load_scene(const std::filesystem::path& file, const SceneOverrides& overrides = {});
+// How problem lines look: `validate` prints the documented
+// `json.path: what is wrong (expected ...)`; other commands start every
+// error line with "dragonfire: error: ".
+enum class ProblemLines { plain, prefixed };
+
+// Problem lines printed at most; a last line counts the rest.
+inline constexpr std::size_t kMaxPrintedProblems = 100;
+
+// The valid scene, or nullopt after printing its problems to stderr, one line
+// each (at most kMaxPrintedProblems, then "... and N more problems"), then a
+// "dragonfire: error: FILE: scene rejected (N problems)" line.
+std::optional<Scene> load_scene(const std::filesystem::path& file, const SceneOverrides& overrides = {},
+                                ProblemLines lines = ProblemLines::prefixed);
 
 }  // namespace dragonfire::cli

@@ -34,12 +34,12 @@ std::string bytes_text(std::uint64_t bytes)
 
 int run_validate(const std::filesystem::path& scene_file)
 {
-    const std::optional<Scene> scene = load_scene(scene_file);
+    const std::optional<Scene> scene = load_scene(scene_file, {}, ProblemLines::plain);
     if (!scene) return exit_invalid_input;
     char seconds[32];
     std::snprintf(seconds, sizeof seconds, "%.2f s", scene->frames / scene->fps);
-    std::cout << scene_file.string() << ": ok (" << count_of(scene->frames, "frame", "frames") << ", " << seconds
-              << " at " << scene->fps << " fps; " << count_of(scene->emitters.size(), "emitter", "emitters") << "; "
+    std::cout << echo_text(scene_file.string(), 4096) << ": ok (" << count_of(scene->frames, "frame", "frames") << ", "
+              << seconds << " at " << scene->fps << " fps; " << count_of(scene->emitters.size(), "emitter", "emitters") << "; "
               << count_of(scene->wind.size(), "wind field", "wind fields") << "; about "
               << bytes_text(estimate_frame_bytes(*scene)) << " of memory per frame)\n";
     return exit_success;

@@ -5,6 +5,10 @@
 
 #include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
+
+#include <fcntl.h>
+#include <sys/resource.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -12,11 +16,16 @@
 #include <cfloat>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <fstream>
 #include <limits>
 #include <map>
 #include <set>
 #include <span>
+#include <sstream>
+#include <thread>
+#include <unordered_map>
 #include <utility>
 
 namespace dragonfire {
@@ -28,11 +37,56 @@ using Keys = std::span<const std::string_view>;
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
+// Echoes of input ----------------------------------------------------------------
+
+// Longest string value (in bytes) a message quotes whole, and longest key a path shows.
+constexpr std::size_t kValueEchoBytes = 40;
+constexpr std::size_t kKeyEchoBytes = 64;
+
+// The longest prefix of `text` of at most `max_bytes` that does not split a
+// UTF-8 character: it ends before a byte that is not a continuation byte.
+std::string_view utf8_prefix(std::string_view text, std::size_t max_bytes)
+{
+    if (text.size() <= max_bytes) return text;
+    std::size_t end = max_bytes;
+    // A character has at most 3 continuation bytes; after more the text is invalid anyway.
+    for (int i = 0; i < 3 && end > 0 && (static_cast<unsigned char>(text[end]) & 0xC0) == 0x80; ++i) --end;
+    return text.substr(0, end);
+}
+
+// `text` as a JSON string literal that is valid UTF-8 and one line: invalid
+// bytes become U+FFFD and control characters are escaped. Text over
+// `max_bytes` keeps as many whole characters as fit before a closing "…".
+std::string quoted(std::string_view text, std::size_t max_bytes)
+{
+    constexpr std::string_view kEllipsis = "…";
+    const std::size_t room = text.size() <= max_bytes ? max_bytes : max_bytes - std::min(max_bytes, kEllipsis.size());
+    std::string shown(utf8_prefix(text, room));
+    if (shown.size() < text.size()) shown += kEllipsis;
+    return Json(std::move(shown)).dump(-1, ' ', false, Json::error_handler_t::replace);
+}
+
+std::string unquoted(std::string_view text, std::size_t max_bytes)
+{
+    const std::string literal = quoted(text, max_bytes);
+    return literal.substr(1, literal.size() - 2);
+}
+
+// A key as a path shows it: most keys are plain ASCII and shown as they are.
+std::string shown_key(std::string_view key)
+{
+    const bool plain = key.size() <= kKeyEchoBytes && std::all_of(key.begin(), key.end(), [](char c) {
+                           const auto byte = static_cast<unsigned char>(c);
+                           return byte >= 0x20 && byte < 0x80 && c != '"' && c != '\\';
+                       });
+    return plain ? std::string(key) : unquoted(key, kKeyEchoBytes);
+}
+
 // Paths and message pieces -----------------------------------------------------
 
 std::string child(const std::string& path, std::string_view key)
 {
-    return path.empty() ? std::string(key) : path + "." + std::string(key);
+    return path.empty() ? shown_key(key) : path + "." + shown_key(key);
 }
 
 std::string element(const std::string& path, std::size_t index)
@@ -109,9 +163,14 @@ std::size_t edit_distance(std::string_view a, std::string_view b)
     return at(n, m);
 }
 
+// Text longer than this is no typo of a key or wind type (all are far
+// shorter); the bound also keeps the edit-distance table small.
+constexpr std::size_t kMaxSuggestionInput = 64;
+
 // `; did you mean "x"?` for the closest candidate within 2 edits, else "".
 std::string suggestion(std::string_view typed, Keys candidates)
 {
+    if (typed.size() > kMaxSuggestionInput) return {};
     std::string lowered(typed);
     std::transform(lowered.begin(), lowered.end(), lowered.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
@@ -159,70 +218,161 @@ constexpr Range open(double lo, double hi, std::string_view unit = {}) { return 
 constexpr Range below(double lo, double hi, std::string_view unit = {}) { return {lo, hi, false, true, unit}; }
 constexpr Range counted(double lo, double hi, std::string_view unit = {}) { return {lo, hi, false, false, unit, true}; }
 
-// What a vec3 must satisfy beyond "3 finite numbers".
+// Bound of every vec3 component (metres, m/s, or unitless for directions and
+// colours): far beyond any scene, yet the difference of two keyframes and a
+// velocity derived from keyframed positions stay finite as floats.
+constexpr double kMaxComponent = 1e6;
+
+// What a vec3 must satisfy beyond "3 numbers".
 struct Vec3Rule {
     enum class Kind { any, nonzero, direction, non_negative };
     Kind kind = Kind::any;
     std::string_view form;  // the "(expected ...)" text
+    Range component;        // each of x, y, z
 };
 
-const Vec3Rule kPoint{Vec3Rule::Kind::any, "an array of exactly 3 finite numbers [x, y, z], metres"};
-const Vec3Rule kVelocity{Vec3Rule::Kind::any, "an array of exactly 3 finite numbers [x, y, z], m/s"};
+const Vec3Rule kPoint{Vec3Rule::Kind::any, "an array of exactly 3 numbers [x, y, z], each in [-1e6, 1e6], metres",
+                      closed(-kMaxComponent, kMaxComponent, "metres")};
+const Vec3Rule kVelocity{Vec3Rule::Kind::any, "an array of exactly 3 numbers [x, y, z], each in [-1e6, 1e6], m/s",
+                         closed(-kMaxComponent, kMaxComponent, "m/s")};
 const Vec3Rule kDirection{Vec3Rule::Kind::direction,
-                          "a non-zero vector of 3 finite numbers [x, y, z]; it is normalized"};
-const Vec3Rule kUp{Vec3Rule::Kind::nonzero, "a non-zero vector of 3 finite numbers [x, y, z]"};
-const Vec3Rule kColor{Vec3Rule::Kind::non_negative, "an array of exactly 3 finite numbers [r, g, b], each >= 0"};
+                          "a non-zero vector of 3 numbers [x, y, z], each in [-1e6, 1e6]; it is normalized",
+                          closed(-kMaxComponent, kMaxComponent)};
+const Vec3Rule kUp{Vec3Rule::Kind::nonzero, "a non-zero vector of 3 numbers [x, y, z], each in [-1e6, 1e6]",
+                   closed(-kMaxComponent, kMaxComponent)};
+const Vec3Rule kColor{Vec3Rule::Kind::non_negative, "an array of exactly 3 numbers [r, g, b], each in [0, 1e6]",
+                      closed(0.0, kMaxComponent)};
+
+// Keyframe times, seconds: far beyond the longest scene (100000 frames at 1
+// fps), and the span between two keys stays finite.
+constexpr Range kKeyTime = closed(-1e6, 1e6, "seconds");
 
 // Below this length a direction is treated as zero (it could not be normalized reliably).
 constexpr double kMinVectorLength = 1e-6;
 
 // JSON text to a DOM ---------------------------------------------------------
 
+// Paths of literals that overflowed a double, with the text the file has
+// there (as messages show it).
+using OverflowedLiterals = std::map<std::string, std::string>;
+
+// A number literal too large for a double, by its place among the file's
+// number literals.
+struct Overflow {
+    std::size_t ordinal = 0;
+    std::string literal;  // as messages show it
+};
+
+// True when `t` is a whole JSON number: -?(0|[1-9][0-9]*)(.[0-9]+)?([eE][+-]?[0-9]+)?
+bool is_json_number(std::string_view t)
+{
+    std::size_t i = 0;
+    auto digit = [&] { return i < t.size() && t[i] >= '0' && t[i] <= '9'; };
+    auto digits = [&] {
+        const std::size_t start = i;
+        while (digit()) ++i;
+        return i > start;
+    };
+    if (i < t.size() && t[i] == '-') ++i;
+    if (i < t.size() && t[i] == '0') ++i;
+    else if (!digits()) return false;
+    if (i < t.size() && t[i] == '.' && (++i, !digits())) return false;
+    if (i < t.size() && (t[i] == 'e' || t[i] == 'E')) {
+        ++i;
+        if (i < t.size() && (t[i] == '+' || t[i] == '-')) ++i;
+        if (!digits()) return false;
+    }
+    return i == t.size();
+}
+
+// nlohmann stops at the first literal beyond double range (1e999), without its
+// path. So, before parsing, every such literal is replaced by a same-length 0
+// (byte offsets, and so error positions, are kept) and returned by its place
+// among the number literals, for DomBuilder to record under its path: the rest
+// of the file is still checked and the schema check reports the literal with
+// the field's expected range. Outside strings, a run of number characters is
+// one literal in any document that parses, so the places match nlohmann's.
+std::vector<Overflow> replace_overflowing_literals(std::string& text)
+{
+    constexpr std::string_view kNumberChars = "0123456789+-.eE";
+    std::vector<Overflow> found;
+    std::size_t ordinal = 0;
+    for (std::size_t i = 0; i < text.size();) {
+        const char c = text[i];
+        if (c == '"') {
+            for (++i; i < text.size() && text[i] != '"'; ++i) i += text[i] == '\\' ? 1 : 0;
+            ++i;
+            continue;
+        }
+        if (c != '-' && (c < '0' || c > '9')) {
+            ++i;
+            continue;
+        }
+        std::size_t end = i;
+        while (end < text.size() && kNumberChars.find(text[end]) != std::string_view::npos) ++end;
+        const std::string token = text.substr(i, end - i);
+        if (is_json_number(token) && std::isinf(std::strtod(token.c_str(), nullptr))) {
+            found.push_back({ordinal, unquoted(token, kValueEchoBytes)});
+            text.replace(i, token.size(), "0" + std::string(token.size() - 1, ' '));
+        }
+        ++ordinal;
+        i = end;
+    }
+    return found;
+}
+
 // Builds the document through nlohmann's SAX interface so that it can track
 // the JSON path of every value: nlohmann's own DOM parser silently keeps the
-// last of duplicate keys and reports overflowing numbers without a path.
+// last of duplicate keys and reports overflowing numbers without a path. It
+// also bounds the nesting depth, so that no later step (a message, a copy,
+// the destructor) can recurse without bound.
 class DomBuilder {
 public:
-    struct Overflow {
-        std::size_t end = 0;  // byte offset just past the literal
-        std::string literal;
-        std::string path;
-    };
+    explicit DomBuilder(std::span<const Overflow> overflows) : overflows_(overflows) {}
 
     Json root;
     std::vector<SceneProblem> duplicates;
-    std::optional<Overflow> overflow;
+    std::size_t unlisted_duplicates = 0;
+    OverflowedLiterals overflowed;
+    std::optional<SceneProblem> fatal;  // too deep, or a literal out of range that was not replaced
     std::optional<SceneProblem> syntax_error;
     std::size_t error_offset = 0;
 
-    bool null() { return add(Json(nullptr)) != nullptr; }
-    bool boolean(bool value) { return add(Json(value)) != nullptr; }
-    bool number_integer(Json::number_integer_t value) { return add(Json(value)) != nullptr; }
-    bool number_unsigned(Json::number_unsigned_t value) { return add(Json(value)) != nullptr; }
-    bool number_float(Json::number_float_t value, const Json::string_t&) { return add(Json(value)) != nullptr; }
-    bool string(Json::string_t& value) { return add(Json(std::move(value))) != nullptr; }
-    bool binary(Json::binary_t& value) { return add(Json::binary(std::move(value))) != nullptr; }
+    bool null() { return add(Json(nullptr)); }
+    bool boolean(bool value) { return add(Json(value)); }
+    bool number_integer(Json::number_integer_t value) { return number(Json(value)); }
+    bool number_unsigned(Json::number_unsigned_t value) { return number(Json(value)); }
+    bool number_float(Json::number_float_t value, const Json::string_t&) { return number(Json(value)); }
+    bool string(Json::string_t& value) { return add(Json(std::move(value))); }
+    bool binary(Json::binary_t& value) { return add(Json::binary(std::move(value))); }
 
     bool start_object(std::size_t) { return open(Json::object()); }
     bool start_array(std::size_t) { return open(Json::array()); }
     bool end_object() { return close(); }
     bool end_array() { return close(); }
 
+    // Duplicates are found through a hash of the open object's keys: a linear
+    // search per key would make an object with many keys cost quadratic time.
     bool key(Json::string_t& name)
     {
         Frame& top = stack_.back();
-        const bool duplicate = top.node->contains(name);
-        top.key = name;
-        if (duplicate && duplicates.size() < kMaxDuplicates) {
+        const auto [slot, added] = top.index.try_emplace(name, top.node->size());
+        top.duplicate_of = added ? kNoSlot : slot->second;
+        top.key = std::move(name);
+        if (added) return true;
+        if (duplicates.size() < kMaxDuplicates) {
             duplicates.push_back({value_path(), "duplicate key (expected each key at most once in an object)"});
+        } else {
+            ++unlisted_duplicates;
         }
         return true;
     }
 
     bool parse_error(std::size_t position, const std::string& last_token, const Json::exception& error)
     {
-        if (error.id == 406) {  // a literal beyond double range, such as 1e999
-            overflow = Overflow{position, last_token, value_path()};
+        if (error.id == 406) {  // a literal beyond double range that replace_overflowing_literals missed
+            fatal = SceneProblem{value_path(), unquoted(last_token, kValueEchoBytes) +
+                                                   " is not a finite number (expected a finite number)"};
         } else {
             error_offset = position;
             syntax_error = SceneProblem{"", describe_syntax_error(error.what())};
@@ -231,17 +381,24 @@ public:
     }
 
 private:
-    // Enough to show the pattern; a pathological file must not cost quadratic time.
+    // Enough to show the pattern; the rest are counted.
     static constexpr std::size_t kMaxDuplicates = 100;
+    static constexpr std::size_t kNoSlot = std::numeric_limits<std::size_t>::max();
 
     // One open object or array. Paths are built from the stack only when a
-    // problem needs one, so deep nesting costs linear memory.
+    // problem needs one.
     struct Frame {
         Json* node;
         std::string key;        // objects: the key of the open or next value
         std::size_t count = 0;  // arrays: values added so far
+        std::unordered_map<std::string, std::size_t> index{};  // objects: key -> member slot
+        std::size_t duplicate_of = kNoSlot;                     // objects: the next value's earlier slot
     };
     std::vector<Frame> stack_;
+    Json* last_ = nullptr;  // the value added last
+    std::span<const Overflow> overflows_;
+    std::size_t next_overflow_ = 0;
+    std::size_t numbers_ = 0;  // number literals seen so far
 
     // The path of the value about to be added to the innermost container.
     std::string value_path() const
@@ -256,26 +413,51 @@ private:
         return path;
     }
 
-    Json* add(Json value)
+    bool number(Json value)
+    {
+        if (next_overflow_ < overflows_.size() && overflows_[next_overflow_].ordinal == numbers_) {
+            overflowed.emplace(value_path(), overflows_[next_overflow_].literal);
+            ++next_overflow_;
+        }
+        ++numbers_;
+        return add(std::move(value));
+    }
+
+    bool add(Json value)
     {
         if (stack_.empty()) {
             root = std::move(value);
-            return &root;
+            last_ = &root;
+            return true;
         }
         Frame& top = stack_.back();
         if (top.node->is_object()) {
-            Json& slot = (*top.node)[top.key];
-            slot = std::move(value);
-            return &slot;
+            // The member vector itself: ordered_json's operator[] would search the keys again.
+            auto& members = static_cast<Json::object_t::Container&>(top.node->get_ref<Json::object_t&>());
+            if (top.duplicate_of != kNoSlot) {
+                last_ = &members[top.duplicate_of].second;  // the last of duplicates wins, as in nlohmann
+                *last_ = std::move(value);
+            } else {
+                last_ = &members.emplace_back(top.key, std::move(value)).second;
+            }
+            return true;
         }
         top.node->push_back(std::move(value));
         ++top.count;
-        return &top.node->back();
+        last_ = &top.node->back();
+        return true;
     }
 
     bool open(Json container)
     {
-        stack_.push_back({add(std::move(container)), {}, 0});
+        if (stack_.size() >= kMaxNestingDepth) {
+            const std::string depth = std::to_string(kMaxNestingDepth);
+            fatal = SceneProblem{value_path(), "is nested more than " + depth + " levels deep (expected at most " +
+                                                   depth + " levels of nested objects and arrays)"};
+            return false;
+        }
+        add(std::move(container));
+        stack_.push_back({last_, {}, 0});
         return true;
     }
 
@@ -330,63 +512,81 @@ std::pair<std::size_t, std::size_t> line_and_column(std::string_view text, std::
     return {line, column};
 }
 
-// Paths of literals that overflowed a double, with the text the file has there.
-using OverflowedLiterals = std::map<std::string, std::string>;
-
-// Parses `text`; a syntax error is the one problem reported. A literal such as
-// 1e999 is not a syntax error: it is recorded under its path, replaced by a
-// same-length placeholder and parsing resumes, so the rest of the file is still
-// checked and the schema check can report it with the field's expected range.
-std::optional<Json> read_json(std::string_view text, std::vector<SceneProblem>& problems,
-                              OverflowedLiterals& overflowed)
+// Parses `text`. A syntax error or too deep a nesting is the one problem
+// reported; otherwise the problems are the duplicate keys, and literals beyond
+// double range are recorded in `overflowed` for the schema check.
+std::optional<Json> read_json(std::string_view text, SceneParseResult& result, OverflowedLiterals& overflowed)
 {
-    constexpr int kMaxOverflows = 64;
-    std::string work(text);
-    for (int attempt = 0;; ++attempt) {
-        DomBuilder dom;
-        if (Json::sax_parse(work, &dom)) {
-            problems.insert(problems.end(), dom.duplicates.begin(), dom.duplicates.end());
-            return std::move(dom.root);
-        }
-        if (dom.overflow) {
-            const DomBuilder::Overflow& o = *dom.overflow;
-            const std::size_t length = o.literal.size();
-            const bool locatable = length > 0 && o.end >= length && o.end <= work.size() &&
-                                   work.compare(o.end - length, length, o.literal) == 0;
-            if (locatable && attempt < kMaxOverflows) {
-                overflowed.emplace(o.path, o.literal);
-                work.replace(o.end - length, length, "0" + std::string(length - 1, ' '));
-                continue;
-            }
-            problems.push_back({o.path, o.literal + " is not a finite number (expected a finite number)"});
-            return std::nullopt;
-        }
-        const auto [line, column] = line_and_column(work, dom.error_offset);
-        std::string message = "malformed JSON at line " + std::to_string(line) + ", column " +
-                              std::to_string(column) + ": " +
-                              (dom.syntax_error ? dom.syntax_error->message : "syntax error (expected valid JSON)");
-        problems.assign(1, SceneProblem{"", std::move(message)});
+    // nlohmann takes a NUL byte for the end of the input, which would let
+    // "{...}\0anything" pass; JSON text has no place for one.
+    if (const std::size_t nul = text.find('\0'); nul != std::string_view::npos) {
+        const auto [line, column] = line_and_column(text, nul + 1);
+        result.problems.assign(1, SceneProblem{"", "malformed JSON at line " + std::to_string(line) + ", column " +
+                                                       std::to_string(column) +
+                                                       ": a NUL byte (expected JSON text, which has none)"});
         return std::nullopt;
     }
+    std::string work(text);
+    const std::vector<Overflow> overflows = replace_overflowing_literals(work);
+    DomBuilder dom(overflows);
+    if (Json::sax_parse(work, &dom)) {
+        result.problems = std::move(dom.duplicates);
+        result.unlisted += dom.unlisted_duplicates;
+        overflowed = std::move(dom.overflowed);
+        return std::move(dom.root);
+    }
+    if (dom.fatal) {
+        result.problems.assign(1, std::move(*dom.fatal));
+        return std::nullopt;
+    }
+    const auto [line, column] = line_and_column(work, dom.error_offset);
+    std::string message = "malformed JSON at line " + std::to_string(line) + ", column " + std::to_string(column) +
+                          ": " + (dom.syntax_error ? dom.syntax_error->message : "syntax error (expected valid JSON)");
+    result.problems.assign(1, SceneProblem{"", std::move(message)});
+    return std::nullopt;
 }
+
 
 // Typed reading with problem collection --------------------------------------
 
 class Checker {
 public:
-    Checker(std::vector<SceneProblem>& problems, const OverflowedLiterals& overflowed)
-        : problems_(problems), overflowed_(overflowed)
+    Checker(SceneParseResult& result, const OverflowedLiterals& overflowed)
+        : problems_(result.problems), unlisted_(result.unlisted), overflowed_(overflowed)
     {
     }
 
-    void report(std::string path, std::string message) { problems_.push_back({std::move(path), std::move(message)}); }
+    // Beyond kMaxListedProblems a problem is only counted: a file with a
+    // million bad values must not cost a million messages.
+    void report(std::string path, std::string message)
+    {
+        ++reported_;
+        if (problems_.size() < kMaxListedProblems) {
+            problems_.push_back({std::move(path), std::move(message)});
+        } else {
+            ++unlisted_;
+        }
+    }
+
+    // True once any problem is known, listed or not (duplicate keys included).
+    bool any() const { return !problems_.empty() || unlisted_ > 0; }
+
+    // True once problems are only counted, so a caller can skip composing the message.
+    bool full() const { return problems_.size() >= kMaxListedProblems; }
+    void count_unlisted()
+    {
+        ++reported_;
+        ++unlisted_;
+    }
 
     // Marks the end of reading: later problems (cross-field rules) do not make a value unclean.
     void finish_reading() { read_problems_ = problems_.size(); }
 
-    // True when reading reported no problem at `path` or inside it.
+    // True when reading reported no problem at `path` or inside it. Once
+    // problems go unlisted nothing counts as clean: the path may be among them.
     bool clean(const std::string& path) const
     {
+        if (unlisted_ > 0) return false;
         const auto end = problems_.begin() + static_cast<std::ptrdiff_t>(std::min(read_problems_, problems_.size()));
         return std::none_of(problems_.begin(), end, [&](const SceneProblem& p) {
             return p.path == path || (p.path.starts_with(path) && p.path.size() > path.size() &&
@@ -399,8 +599,7 @@ public:
     {
         if (auto it = overflowed_.find(path); it != overflowed_.end()) return it->second;
         if (value.is_string()) {
-            const std::string& s = value.get_ref<const std::string&>();
-            return s.size() <= 40 ? Json(s).dump() : Json(s.substr(0, 37) + "...").dump();
+            return quoted(value.get_ref<const std::string&>(), kValueEchoBytes);
         }
         if (value.is_object()) return value.empty() ? "{}" : "an object";
         if (value.is_array()) {
@@ -504,11 +703,10 @@ public:
             report(path, not_a(v, path, "a vec3") + " (expected " + std::string(rule.form) + ")");
             return std::nullopt;
         }
-        const Range component = rule.kind == Vec3Rule::Kind::non_negative ? closed(0.0, kInf) : Range{};
         double c[3];
         bool ok = true;
         for (std::size_t i = 0; i < 3; ++i) {
-            const std::optional<double> x = number(v[i], element(path, i), component);
+            const std::optional<double> x = number(v[i], element(path, i), rule.component);
             ok = ok && x.has_value();
             c[i] = x.value_or(0.0);
         }
@@ -540,6 +738,10 @@ public:
         for (auto it = v.begin(); it != v.end(); ++it) {
             const std::string& key = it.key();
             if (key == "comment" || std::find(keys.begin(), keys.end(), key) != keys.end()) continue;
+            if (full()) {
+                count_unlisted();
+                continue;
+            }
             report(child(path, key), "unknown key (expected " + std::string(keys.size() == 1 ? "only " : "one of ") +
                                          join(keys) + suggestion(key, keys) + ")");
         }
@@ -576,7 +778,7 @@ public:
         static constexpr std::string_view kKeys[] = {"keyframes"};
         const std::string shape = "{\"keyframes\": [[t, value], ...]} with t in seconds and each value " +
                                   std::string(value_form);
-        const std::size_t before = problems_.size();
+        const std::size_t before = reported_;
         object(v, path, kKeys);
         const auto list = v.find("keyframes");
         if (list == v.end()) {
@@ -601,7 +803,7 @@ public:
                 continue;
             }
             const std::string time_path = element(key_path, 0);
-            const std::optional<double> t = number(key[0], time_path, Range{.unit = "seconds"}, false);
+            const std::optional<double> t = number(key[0], time_path, kKeyTime, false);
             if (t && previous && *t <= *previous) {
                 report(time_path, "time " + format_number(*t) + " is not after key " + std::to_string(i - 1) +
                                       "'s time " + format_number(*previous) + " (expected strictly increasing times)");
@@ -610,7 +812,7 @@ public:
             std::optional<T> value = read_value(key[1], element(key_path, 1));
             if (t && value) keys.emplace_back(*t, *value);
         }
-        if (problems_.size() != before) return std::nullopt;
+        if (reported_ != before) return std::nullopt;
         return Animated<T>(std::move(keys));
     }
 
@@ -686,6 +888,8 @@ public:
 
 private:
     std::vector<SceneProblem>& problems_;
+    std::size_t& unlisted_;
+    std::size_t reported_ = 0;
     const OverflowedLiterals& overflowed_;
     std::size_t read_problems_ = std::numeric_limits<std::size_t>::max();
 };
@@ -824,7 +1028,8 @@ void read_wind(Checker& c, const Json& v, const std::string& path, WindSettings&
     if (used("direction")) c.set(v, path, "direction", kDirection, w.direction);
     if (used("origin")) c.set(v, path, "origin", kPoint, w.origin);
     if (used("axis")) c.set(v, path, "axis", kDirection, w.axis);
-    if (used("core_radius")) c.set(v, path, "core_radius", above(0.0, 1000.0, "metres"), w.core_radius);
+    // At least 1 mm: a field's speed at its core, strength / (2 pi core_radius), stays bounded.
+    if (used("core_radius")) c.set(v, path, "core_radius", closed(1e-3, 1000.0, "metres"), w.core_radius);
 }
 
 void read_render(Checker& c, const Json& v, RenderSettings& r)
@@ -874,14 +1079,39 @@ std::vector<double> check_times(const Animated<A>& a, const Animated<B>& b)
 
 std::string at_time(double t) { return " at t=" + format_number(t) + " s"; }
 
+// An animated value at increasing times, exactly as Animated::at gives it,
+// in one pass over the keys: at() searches from the first key, so calling it
+// at every key time of a long animation would cost quadratic time.
+template <class T>
+class IncreasingSampler {
+public:
+    explicit IncreasingSampler(const Animated<T>& value) : keys_(value.keys()) {}
+
+    T at(double time)
+    {
+        if (keys_.size() == 1 || time <= keys_.front().first) return keys_.front().second;
+        if (time >= keys_.back().first) return keys_.back().second;
+        while (keys_[hi_].first < time) ++hi_;  // earlier times left hi_ at or before this one's key
+        const auto& [t0, v0] = keys_[hi_ - 1];
+        const auto& [t1, v1] = keys_[hi_];
+        const float f = static_cast<float>((time - t0) / (t1 - t0));
+        return v0 + (v1 - v0) * f;
+    }
+
+private:
+    const std::vector<std::pair<double, T>>& keys_;
+    std::size_t hi_ = 1;
+};
+
 // Reports `path_a` when `holds(a(t), b(t))` fails, once, at the first such time.
 template <class Holds>
 void require(Checker& c, const AnimatedFloat& a, const std::string& path_a, const AnimatedFloat& b,
              const std::string& path_b, Holds holds, std::string_view failure, std::string_view rule)
 {
     if (!c.clean(path_a) || !c.clean(path_b)) return;  // already reported; the defaults would mislead
+    IncreasingSampler<float> sample_a(a), sample_b(b);
     for (double t : check_times(a, b)) {
-        const float va = a.at(t), vb = b.at(t);
+        const float va = sample_a.at(t), vb = sample_b.at(t);
         if (!holds(va, vb)) {
             c.report(path_a, format_float(va) + " is " + std::string(failure) + " " + path_b + " (" + format_float(vb) +
                                  ")" + at_time(t) + " (expected " + std::string(rule) + ")");
@@ -899,9 +1129,10 @@ void check_camera(Checker& c, const CameraSettings& camera)
         for (const auto& key : v->keys()) times.insert(key.first);
     }
     bool look_reported = false, up_reported = false;
+    IncreasingSampler<glm::vec3> look_at(camera.look_at), position(camera.position), up_at(camera.up);
     for (double t : times) {
-        const glm::dvec3 view = glm::dvec3(camera.look_at.at(t)) - glm::dvec3(camera.position.at(t));
-        const glm::dvec3 up(camera.up.at(t));
+        const glm::dvec3 view = glm::dvec3(look_at.at(t)) - glm::dvec3(position.at(t));
+        const glm::dvec3 up(up_at.at(t));
         const double view_length = glm::length(view), up_length = glm::length(up);
         if (!(view_length > kMinVectorLength)) {
             if (!look_reported) {
@@ -1009,11 +1240,154 @@ std::string gib(std::uint64_t bytes)
     return buffer;
 }
 
+// Memory limits ------------------------------------------------------------------
+
+namespace fs = std::filesystem;
+
+// The memory a frame may use, and which limit set it.
+struct MemoryLimit {
+    std::uint64_t bytes = 0;
+    std::string reason;  // e.g. "80% of physical memory"; empty when no limit could be read
+};
+
+std::uint64_t page_bytes()
+{
+    const long size = sysconf(_SC_PAGE_SIZE);
+    return size > 0 ? static_cast<std::uint64_t>(size) : 4096;
+}
+
 std::uint64_t physical_memory_bytes()
 {
-    const long pages = sysconf(_SC_PHYS_PAGES), page_size = sysconf(_SC_PAGE_SIZE);
-    if (pages <= 0 || page_size <= 0) return 0;
-    return saturating_mul(static_cast<std::uint64_t>(pages), static_cast<std::uint64_t>(page_size));
+    const long pages = sysconf(_SC_PHYS_PAGES);
+    return pages > 0 ? saturating_mul(static_cast<std::uint64_t>(pages), page_bytes()) : 0;
+}
+
+// A cgroup limit file: bytes, or nullopt for "max", no file or no limit.
+std::optional<std::uint64_t> read_limit_file(const fs::path& file)
+{
+    std::ifstream in(file);
+    std::string text;
+    if (!(in >> text) || text.empty() || text.find_first_not_of("0123456789") != std::string::npos) return std::nullopt;
+    errno = 0;
+    const unsigned long long value = std::strtoull(text.c_str(), nullptr, 10);
+    // cgroup v1 writes "no limit" as the largest page-aligned signed 64-bit number.
+    if (errno != 0 || value >= (1ull << 62)) return std::nullopt;
+    return value;
+}
+
+struct CgroupMount {
+    std::string root;  // the hierarchy's path that is mounted
+    fs::path point;    // where it is mounted
+};
+
+// The cgroup v2 hierarchy, or the v1 hierarchy with the memory controller, from /proc/self/mountinfo.
+std::optional<CgroupMount> cgroup_mount(bool v2)
+{
+    std::ifstream in("/proc/self/mountinfo");
+    for (std::string line; std::getline(in, line);) {
+        const std::size_t dash = line.find(" - ");
+        if (dash == std::string::npos) continue;
+        std::istringstream head(line.substr(0, dash)), tail(line.substr(dash + 3));
+        std::string id, parent, device, root, point, type, source, options;
+        head >> id >> parent >> device >> root >> point;
+        tail >> type >> source >> options;
+        const bool memory = ("," + options + ",").find(",memory,") != std::string::npos;
+        if (v2 ? type == "cgroup2" : type == "cgroup" && memory) return CgroupMount{root, point};
+    }
+    return std::nullopt;
+}
+
+// This process's cgroup in the v2 hierarchy, or in the v1 memory hierarchy, from /proc/self/cgroup.
+std::optional<std::string> own_cgroup(bool v2)
+{
+    std::ifstream in("/proc/self/cgroup");
+    for (std::string line; std::getline(in, line);) {
+        const std::size_t first = line.find(':'), second = line.find(':', first + 1);
+        if (first == std::string::npos || second == std::string::npos) continue;
+        const std::string controllers = line.substr(first + 1, second - first - 1);
+        const bool memory = ("," + controllers + ",").find(",memory,") != std::string::npos;
+        if (v2 ? line.compare(0, first, "0") == 0 && controllers.empty() : memory) return line.substr(second + 1);
+    }
+    return std::nullopt;
+}
+
+// The smallest `file_name` limit from the hierarchy's root down to this
+// process's cgroup: a parent's limit binds its children too.
+std::optional<std::uint64_t> cgroup_limit(bool v2, const char* file_name)
+{
+    const std::optional<CgroupMount> mount = cgroup_mount(v2);
+    const std::optional<std::string> group = own_cgroup(v2);
+    if (!mount || !group) return std::nullopt;
+    // Without a cgroup namespace the path is absolute in the hierarchy, and a
+    // container's mount shows only its own subtree.
+    std::string relative = *group;
+    if (mount->root != "/" && relative.starts_with(mount->root)) relative.erase(0, mount->root.size());
+    std::optional<std::uint64_t> smallest;
+    fs::path dir = mount->point;
+    auto consider = [&] {
+        if (const auto limit = read_limit_file(dir / file_name)) {
+            smallest = std::min(smallest.value_or(kU64Max), *limit);
+        }
+    };
+    consider();
+    for (const fs::path& part : fs::path(relative).relative_path()) {
+        if (part == "..") return smallest;
+        dir /= part;
+        consider();
+    }
+    return smallest;
+}
+
+// Address space this process has mapped now (code, libraries, heap).
+std::uint64_t mapped_bytes()
+{
+    std::ifstream in("/proc/self/statm");
+    std::uint64_t pages = 0;
+    in >> pages;
+    return saturating_mul(pages, page_bytes());
+}
+
+// RLIMIT_AS (ulimit -v) limits address space, not memory: what a frame may
+// use is the limit less what is mapped now, less what starts after the scene
+// is checked and reserves address space it barely touches: an OpenCL runtime
+// (PoCL maps some hundreds of MiB of compiler and libraries) and thread
+// stacks (8 MiB each by default; OpenMP and PoCL start one per hardware
+// thread). glibc's per-thread malloc arenas (64 MiB reserved each, made only
+// when threads allocate at the same time) are not counted: reserving them
+// too would leave nothing under a tight limit on a many-core machine, and a
+// run that still runs out fails cleanly with a runtime error.
+std::optional<MemoryLimit> address_space_limit()
+{
+    rlimit limit{};
+    if (getrlimit(RLIMIT_AS, &limit) != 0 || limit.rlim_cur == RLIM_INFINITY) return std::nullopt;
+    const std::uint64_t threads = std::max(1u, std::thread::hardware_concurrency());
+    const std::uint64_t reserved = saturating_add(mapped_bytes(), saturating_add(256ull << 20, threads * (8ull << 20)));
+    const std::uint64_t total = limit.rlim_cur;
+    return MemoryLimit{total - std::min(total, reserved),
+                       "RLIMIT_AS, ulimit -v, of " + gib(total) + " less " + gib(reserved) +
+                           " mapped now or kept for runtimes and thread stacks"};
+}
+
+// The smallest of physical memory, the cgroup's memory limit and RLIMIT_AS,
+// each as the share of it a frame may use.
+MemoryLimit memory_limit()
+{
+    std::vector<MemoryLimit> limits;
+    if (const std::uint64_t physical = physical_memory_bytes(); physical > 0) {
+        limits.push_back({physical / 5 * 4, "80% of physical memory"});
+    }
+    if (const auto v2 = cgroup_limit(true, "memory.max")) {
+        limits.push_back({*v2 / 5 * 4, "80% of the cgroup memory limit, memory.max, of " + gib(*v2)});
+    }
+    if (const auto v1 = cgroup_limit(false, "memory.limit_in_bytes")) {
+        limits.push_back({*v1 / 5 * 4, "80% of the cgroup memory limit, memory.limit_in_bytes, of " + gib(*v1)});
+    }
+    if (auto as = address_space_limit()) limits.push_back(std::move(*as));
+    MemoryLimit smallest;  // no reason: no limit is known
+    for (MemoryLimit& limit : limits) {
+        if (smallest.reason.empty() || limit.bytes < smallest.bytes) smallest = std::move(limit);
+    }
+    return smallest;
 }
 
 // Refuses a scene whose frame would not fit in memory or in 32-bit indices,
@@ -1023,12 +1397,13 @@ void check_budget(Checker& c, const Scene& scene)
     const FrameBudget budget = frame_budget(scene);
     const std::uint64_t pps = static_cast<std::uint64_t>(scene.fire.particles_per_segment);
     const std::uint64_t needed = estimate_frame_bytes(scene);
-    const std::uint64_t physical = physical_memory_bytes();
-    const std::uint64_t limit = physical / 5 * 4;
+    const MemoryLimit memory = memory_limit();
+    const bool known = !memory.reason.empty();
+    const std::uint64_t limit = memory.bytes;
     const std::string path = "fire.particles_per_segment";
-    const std::string limit_text = "the limit of " + gib(limit) + " (80% of physical memory)";
+    const std::string limit_text = "the limit of " + gib(limit) + " (" + memory.reason + ")";
 
-    const bool over_memory = physical > 0 && needed > limit;
+    const bool over_memory = known && needed > limit;
     if (over_memory && budget.bytes_without_fire > limit) {
         c.report("", "the scene needs about " + gib(budget.bytes_without_fire) +
                          " per frame even without fire particles, more than " + limit_text +
@@ -1038,7 +1413,7 @@ void check_budget(Checker& c, const Scene& scene)
     }
     const std::uint64_t per = std::max<std::uint64_t>(budget.candidates_per_particle, 1);
     std::uint64_t fits = kMaxCandidates / per;
-    if (physical > 0) fits = std::min(fits, (limit - std::min(limit, budget.bytes_without_fire)) / saturating_mul(per, kCandidateBytes));
+    if (known) fits = std::min(fits, (limit - std::min(limit, budget.bytes_without_fire)) / saturating_mul(per, kCandidateBytes));
     const std::string advice = " (expected particles_per_segment <= " + std::to_string(fits) + " for this scene)";
     if (over_memory) {
         c.report(path, std::to_string(pps) + " needs about " + gib(needed) + " per frame, more than " + limit_text + advice);
@@ -1053,16 +1428,21 @@ void check_budget(Checker& c, const Scene& scene)
 
 // The whole scene ----------------------------------------------------------------
 
+constexpr Range kSeedRange = counted(0, 4294967295.0);
+constexpr Range kFramesRange = counted(1, 100000);
+// At least 1 fps: dt = 1 / (fps * substeps) and the scene's length, frames / fps, stay small and finite.
+constexpr Range kFpsRange = closed(1.0, 1000.0, "frames per second");
+
 Scene read_scene(Checker& c, const Json& root)
 {
     static constexpr std::string_view kKeys[] = {"seed",       "frames", "fps",     "substeps", "dynamics", "spline",
                                                  "separation", "fire",   "emitters", "wind",    "render"};
     Scene scene;
     if (!c.object(root, "", kKeys)) return scene;
-    c.set(root, "", "seed", counted(0, 4294967295.0), scene.seed);
-    c.set(root, "", "frames", counted(1, 100000), scene.frames);
+    c.set(root, "", "seed", kSeedRange, scene.seed);
+    c.set(root, "", "frames", kFramesRange, scene.frames);
     if (auto it = root.find("fps"); it != root.end()) {
-        if (auto fps = c.number(*it, "fps", above(0.0, 1000.0, "frames per second"), false)) scene.fps = *fps;
+        if (auto fps = c.number(*it, "fps", kFpsRange, false)) scene.fps = *fps;
     }
     c.set(root, "", "substeps", counted(1, 100, "Euler substeps per frame"), scene.substeps);
     if (auto it = root.find("dynamics"); it != root.end()) read_dynamics(c, *it, scene.dynamics);
@@ -1084,46 +1464,125 @@ Scene read_scene(Checker& c, const Json& root)
     return scene;
 }
 
+// The rules over the whole scene: the cross-field rules and, for an otherwise
+// valid scene (only there the estimate means something), the memory budget.
+void check_whole_scene(Checker& c, const Scene& scene)
+{
+    check_relations(c, scene);
+    if (!c.any()) check_budget(c, scene);
+}
+
+// Scene files ----------------------------------------------------------------------
+
+std::string file_kind(mode_t mode)
+{
+    if (S_ISDIR(mode)) return "is a directory";
+    if (S_ISFIFO(mode)) return "is a FIFO (named pipe)";
+    if (S_ISCHR(mode)) return "is a character device";
+    if (S_ISBLK(mode)) return "is a block device";
+    if (S_ISSOCK(mode)) return "is a socket";
+    return "is not a regular file";
+}
+
+class FileDescriptor {
+public:
+    explicit FileDescriptor(int fd) : fd_(fd) {}
+    ~FileDescriptor()
+    {
+        if (fd_ >= 0) ::close(fd_);
+    }
+    FileDescriptor(const FileDescriptor&) = delete;
+    FileDescriptor& operator=(const FileDescriptor&) = delete;
+    int get() const { return fd_; }
+
+private:
+    int fd_;
+};
+
 }  // namespace
 
 SceneParseResult parse_scene_text(std::string_view json_text)
 {
     SceneParseResult result;
     OverflowedLiterals overflowed;
-    const std::optional<Json> root = read_json(json_text, result.problems, overflowed);
+    const std::optional<Json> root = read_json(json_text, result, overflowed);
     if (!root) return result;
-    Checker checker(result.problems, overflowed);
+    Checker checker(result, overflowed);
     Scene scene = read_scene(checker, *root);
     checker.finish_reading();
-    check_relations(checker, scene);
-    // The estimate is only meaningful for an otherwise valid scene.
-    if (result.problems.empty()) check_budget(checker, scene);
-    if (result.problems.empty()) result.scene = std::move(scene);
+    check_whole_scene(checker, scene);
+    if (!checker.any()) result.scene = std::move(scene);
     return result;
 }
 
 SceneParseResult parse_scene_file(const std::filesystem::path& file)
 {
-    auto unreadable = [&](const std::string& reason) {
+    const std::string mib = std::to_string(kMaxSceneFileBytes >> 20) + " MiB";
+    const std::string limit = std::to_string(kMaxSceneFileBytes) + " bytes (" + mib + ")";
+    auto refused = [&](const std::string& reason, const std::string& expected) {
         SceneParseResult result;
-        result.problems.push_back({"", "cannot read scene file " + file.string() + ": " + reason +
-                                           " (expected a readable JSON scene file)"});
+        result.problems.push_back({"", "cannot read scene file " + echo_text(file.string(), 4096) + ": " + reason +
+                                           " (expected " + expected + ")"});
         return result;
     };
-    std::error_code error;
-    if (std::filesystem::is_directory(file, error)) return unreadable("is a directory");
-    std::FILE* stream = std::fopen(file.c_str(), "rb");
-    if (stream == nullptr) return unreadable(std::strerror(errno));
+    const std::string readable = "a readable JSON scene file";
+    const std::string regular = "a regular file holding a JSON scene";
+    const std::string small = "a JSON scene file of at most " + mib;
+    // Checked before opening: opening a FIFO for reading waits for a writer.
+    struct stat info {};
+    if (::stat(file.c_str(), &info) != 0) return refused(std::strerror(errno), readable);
+    if (!S_ISREG(info.st_mode)) return refused(file_kind(info.st_mode), regular);
+    // O_NONBLOCK: were the file swapped for a FIFO since, open would not wait, and fstat refuses it.
+    const FileDescriptor fd(::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK));
+    if (fd.get() < 0) return refused(std::strerror(errno), readable);
+    if (::fstat(fd.get(), &info) != 0) return refused(std::strerror(errno), readable);
+    if (!S_ISREG(info.st_mode)) return refused(file_kind(info.st_mode), regular);
+    const auto size = static_cast<std::uintmax_t>(std::max<off_t>(info.st_size, 0));
+    if (size > kMaxSceneFileBytes) {
+        return refused("is " + std::to_string(size) + " bytes, more than the " + limit + " a scene may have", small);
+    }
     std::string text;
+    text.reserve(static_cast<std::size_t>(size));
+    // The size is checked again while reading: the file may grow meanwhile.
     char buffer[65536];
-    std::size_t n = 0;
-    while ((n = std::fread(buffer, 1, sizeof buffer, stream)) > 0) text.append(buffer, n);
-    const bool failed = std::ferror(stream) != 0;
-    const int read_errno = errno;
-    std::fclose(stream);
-    if (failed) return unreadable(std::strerror(read_errno));
+    for (;;) {
+        const ssize_t n = ::read(fd.get(), buffer, sizeof buffer);
+        if (n == 0) break;
+        if (n < 0) {
+            if (errno == EINTR) continue;
+            return refused(std::strerror(errno), readable);
+        }
+        if (text.size() + static_cast<std::size_t>(n) > kMaxSceneFileBytes) {
+            return refused("grew past " + limit + " while being read", small);
+        }
+        text.append(buffer, static_cast<std::size_t>(n));
+    }
     return parse_scene_text(text);
 }
+
+std::vector<SceneProblem> apply_overrides(Scene& scene, const TopLevelOverrides& overrides)
+{
+    SceneParseResult result;
+    const OverflowedLiterals none;
+    Checker checker(result, none);
+    Scene changed = scene;
+    if (overrides.frames) {
+        if (auto frames = checker.integer(Json(*overrides.frames), "frames", kFramesRange)) {
+            changed.frames = static_cast<int>(*frames);
+        }
+    }
+    if (overrides.seed) {
+        if (auto seed = checker.integer(Json(*overrides.seed), "seed", kSeedRange)) {
+            changed.seed = static_cast<std::uint32_t>(*seed);
+        }
+    }
+    checker.finish_reading();
+    check_whole_scene(checker, changed);
+    if (!checker.any()) scene = std::move(changed);
+    return std::move(result.problems);
+}
+
+std::string echo_text(std::string_view text, std::size_t max_bytes) { return unquoted(text, max_bytes); }
 
 std::uint64_t estimate_frame_bytes(const Scene& scene)
 {

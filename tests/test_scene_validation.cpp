@@ -264,12 +264,14 @@ TEST(SceneValidation, DuplicateAndOverflowPathsInsideArrays)
     EXPECT_TRUE(has_problem(r, "emitters[1].position[2]", "1e999 is not a finite number"));
 }
 
-TEST(SceneValidation, DeepNestingIsHandled)
+TEST(SceneValidation, DeepNestingIsRefusedEvenInAComment)
 {
     const int depth = 100000;
     const std::string deep = std::string(depth, '[') + std::string(depth, ']');
-    EXPECT_TRUE(parse(with("\"comment\": " + deep)).problems.empty());
-    EXPECT_TRUE(has_problem(parse(with("\"fire\": {\"profile\": " + deep + "}")), "fire.profile", "has 1 element"));
+    const SceneParseResult r = parse(with("\"comment\": " + deep));
+    ASSERT_EQ(r.problems.size(), 1u) << all_lines(r);
+    EXPECT_EQ(r.problems[0].path.rfind("comment[0][0]", 0), 0u) << all_lines(r);
+    EXPECT_NE(r.problems[0].message.find("is nested more than 64 levels deep"), std::string::npos) << all_lines(r);
 }
 
 TEST(SceneValidation, TopLevelMustBeAnObject)
@@ -315,7 +317,7 @@ TEST(SceneValidation, BoolsRejectNumbers)
 
 TEST(SceneValidation, NumbersRejectStringsAndBools)
 {
-    EXPECT_TRUE(has_problem(parse(with(R"("fps": "24")")), "fps", "\"24\" is not a number (expected a number > 0"));
+    EXPECT_TRUE(has_problem(parse(with(R"("fps": "24")")), "fps", "\"24\" is not a number (expected a number >= 1"));
     EXPECT_TRUE(has_problem(parse(with(R"("dynamics": {"gravity": false})")), "dynamics.gravity", "false is not a number"));
 }
 
@@ -363,7 +365,7 @@ TEST(SceneValidation, OutOfRangeNamesTheRangeAndUnit)
     EXPECT_TRUE(has_problem(parse(with(R"("dynamics": {"wind_weight": 101})")), "dynamics.wind_weight",
                             "(expected a number >= -100 and <= 100)"));
     EXPECT_TRUE(has_problem(parse(with(R"("render": {"background": [0, -1, 0]})")), "render.background[1]",
-                            "-1 is out of range (expected a number >= 0)"));
+                            "-1 is out of range (expected a number >= 0 and <= 1000000)"));
     EXPECT_TRUE(has_problem(parse(with(R"("fire": {"profile": [0.5, 1.5]})")), "fire.profile[1]", "1.5 is out of range"));
     EXPECT_TRUE(has_problem(parse(with(R"("fire": {"profile": [0.5]})")), "fire.profile", "has 1 element (expected an array of 2 to 4096"));
 }
