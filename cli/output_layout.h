@@ -1,8 +1,12 @@
 // Where simulate writes in OUT: frames/frame.NNNN.{png,exr},
 // particles/particles.NNNN.ply and stats.jsonl. Numbers start at 1 and are
-// zero-padded to 4 digits, or to as many as the last frame number needs.
+// zero-padded to 4 digits, with more only past 9999 (frame.10000.png), the
+// same whatever the run's length, as every DCC's sequence reader expects.
 #pragma once
 
+#include "core/atomic_file.h"
+
+#include <cstddef>
 #include <filesystem>
 #include <string>
 
@@ -10,7 +14,7 @@ namespace dragonfire::cli {
 
 class OutputLayout {
 public:
-    OutputLayout(std::filesystem::path root, int frame_count);
+    explicit OutputLayout(std::filesystem::path root);
 
     const std::filesystem::path& root() const { return root_; }
     std::filesystem::path frames_dir() const { return root_ / "frames"; }
@@ -22,11 +26,26 @@ public:
     std::filesystem::path particle_file(int frame) const;
 
     // The zero-padded number as it appears in file names.
-    std::string padded(int frame) const;
+    static std::string padded(int frame);
+
+    // Removes the temporaries killed runs left in OUT and its two folders
+    // (core/atomic_file.h); returns how many.
+    std::size_t remove_stale_temporaries() const;
 
 private:
     std::filesystem::path root_;
-    int digits_;
+};
+
+// An exclusive lock on the OUT folder for as long as it lives, so two runs
+// never write into (or clean up) one folder at once. Throws
+// std::runtime_error naming the folder when another run holds it (or the
+// folder cannot be opened).
+class OutputFolderLock {
+public:
+    explicit OutputFolderLock(const std::filesystem::path& folder);
+
+private:
+    UniqueFd folder_;
 };
 
 }  // namespace dragonfire::cli

@@ -20,6 +20,9 @@
 #include <cstdio>
 #include <iostream>
 #include <memory>
+#include <new>
+#include <optional>
+#include <set>
 #include <string>
 #include <system_error>
 #include <utility>
@@ -75,6 +78,54 @@ void create_folder(const std::filesystem::path& folder)
     }
 }
 
+// "out/shot holds 5 complete frames"
+std::string holds(const OutputLayout& layout, int frames)
+{
+    return layout.root().string() + " holds " + std::to_string(frames) +
+           (frames == 1 ? " complete frame" : " complete frames");
+}
+
+// One frame's files: each is written to a temporary and synced before any is
+// renamed into place, so a full disk stops the frame with none of its files
+// moved. After a failed rename or stats line, roll_back() removes those that
+// were, so stats.jsonl and the files always agree.
+class FrameFiles {
+public:
+    AtomicFile& stage(const std::filesystem::path& target) { return staged_.emplace_back(target); }
+
+    void commit()
+    {
+        for (AtomicFile& file : staged_) file.sync();
+        for (AtomicFile& file : staged_) {
+            file.rename_into_place();
+            committed_.push_back(file.target());
+        }
+        // One fsync per folder makes all its renames durable.
+        std::set<std::filesystem::path> synced;
+        for (AtomicFile& file : staged_) {
+            if (synced.insert(file.target().parent_path()).second) file.sync_folder();
+        }
+    }
+
+    void roll_back() noexcept
+    {
+        try {
+            for (const std::filesystem::path& file : committed_) {
+                std::error_code ignored;
+                std::filesystem::remove(file, ignored);
+                sync_folder(file.parent_path());
+            }
+        } catch (...) {
+            // Best effort: the run is failing already and says so.
+        }
+        committed_.clear();
+    }
+
+private:
+    std::vector<AtomicFile> staged_;
+    std::vector<std::filesystem::path> committed_;
+};
+
 void warn_about_ignored_options(const SimulateOptions& options, const std::string& backend)
 {
     if (options.quiet) return;
@@ -113,6 +164,46 @@ std::string verbose_frame_line(int frame, int total, const std::string& backend,
 
 const char* signal_name(int signal_number) { return signal_number == SIGTERM ? "SIGTERM" : "SIGINT"; }
 
+// What the frame loop needs besides the simulation.
+struct FrameJob {
+    const OutputLayout& layout;
+    const Scene& scene;
+    bool write_png = false;
+    bool write_exr = false;
+    bool write_particles = false;
+};
+
+// Simulates, renders and writes one frame; its stats line goes last, so
+// stats.jsonl lists exactly the frames whose files are complete.
+const FrameStats& write_frame(const FrameJob& job, int frame, Simulation& simulation, Image& image,
+                              StatsLog& stats_log, FrameFiles& files, StatsLineExtras& extras)
+{
+    simulation.step();
+    if (job.write_png || job.write_exr) {
+        const Clock::time_point render_start = Clock::now();
+        simulation.render(image);
+        const double render_ms = milliseconds_since(render_start);
+        // The simulation times its own render phase; add ours only if it did not.
+        if (!has_phase(simulation.stats(), "render")) extras.timings_ms.emplace_back("render", render_ms);
+
+        const Clock::time_point write_start = Clock::now();
+        if (job.write_png) {
+            write_png(image, files.stage(job.layout.frame_image(frame, ".png")), job.scene.render.background);
+        }
+        if (job.write_exr) write_exr(image, files.stage(job.layout.frame_image(frame, ".exr")));
+        extras.timings_ms.emplace_back("write_images", milliseconds_since(write_start));
+    }
+    if (job.write_particles) {
+        const Clock::time_point write_start = Clock::now();
+        write_ply(simulation.fire(), frame, files.stage(job.layout.particle_file(frame)));
+        extras.timings_ms.emplace_back("write_particles", milliseconds_since(write_start));
+    }
+    files.commit();
+    const FrameStats& stats = simulation.stats();
+    stats_log.append(format_stats_line(stats, extras));
+    return stats;
+}
+
 }  // namespace
 
 int run_simulate(const SimulateOptions& options)
@@ -143,72 +234,59 @@ int run_simulate(const SimulateOptions& options)
 
     Simulation simulation(*scene, *backend);
 
-    // 2. Only now create the output folders.
+    // 2. Only now create the output folders, lock OUT against a second run,
+    // clear what killed runs left, and start stats.jsonl afresh.
     const int total = scene->frames;
-    const OutputLayout layout(options.output, total);
-    const bool write_png = !options.no_render && scene->render.png;
-    const bool write_exr = !options.no_render && scene->render.exr;
-    const bool render = write_png || write_exr;
-    create_folder(layout.root());
-    if (render) create_folder(layout.frames_dir());
-    if (options.particles) create_folder(layout.particles_dir());
-
-    // 3. The frame loop. stats.jsonl is rewritten whole after every frame, so
-    // it always lists exactly the frames whose files are complete.
+    const OutputLayout layout(options.output);
+    FrameJob job{layout, *scene};
+    job.write_png = !options.no_render && scene->render.png;
+    job.write_exr = !options.no_render && scene->render.exr;
+    job.write_particles = options.particles;
+    // A file size limit (ulimit -f) must end in an error line, not a kill.
+    std::signal(SIGXFSZ, SIG_IGN);
     const InterruptWatch interrupt_watch;
+    create_folder(layout.root());
+    const OutputFolderLock lock(layout.root());
+    if (job.write_png || job.write_exr) create_folder(layout.frames_dir());
+    if (job.write_particles) create_folder(layout.particles_dir());
+    const std::size_t stale = layout.remove_stale_temporaries();
+    if (options.verbose && stale > 0) print_note("removed " + std::to_string(stale) + " stale temporary files");
+    StatsLog stats_log(layout.stats_file());
+
+    // 3. The frame loop.
     ProgressLine progress(!options.quiet && stderr_is_terminal(), total);
     Image image;
-    std::string stats_text;
-    stats_text.reserve(static_cast<std::size_t>(std::min(total, 1000)) * 512);
     int written = 0;
-
     for (int frame = 1; frame <= total && InterruptWatch::received() == 0; ++frame) {
+        FrameFiles files;
         try {
-            simulation.step();
-
             StatsLineExtras extras;
             extras.backend = backend_name;
-            if (render) {
-                const Clock::time_point render_start = Clock::now();
-                simulation.render(image);
-                const double render_ms = milliseconds_since(render_start);
-                // The simulation times its own render phase; add ours only if it did not.
-                if (!has_phase(simulation.stats(), "render")) extras.timings_ms.emplace_back("render", render_ms);
-
-                const Clock::time_point write_start = Clock::now();
-                if (write_png) dragonfire::write_png(image, layout.frame_image(frame, ".png"), scene->render.background);
-                if (write_exr) dragonfire::write_exr(image, layout.frame_image(frame, ".exr"));
-                extras.timings_ms.emplace_back("write_images", milliseconds_since(write_start));
-            }
-            if (options.particles) {
-                const Clock::time_point write_start = Clock::now();
-                write_ply(simulation.fire(), frame, layout.particle_file(frame));
-                extras.timings_ms.emplace_back("write_particles", milliseconds_since(write_start));
-            }
-
-            const FrameStats& stats = simulation.stats();
-            stats_text += format_stats_line(stats, extras);
-            stats_text += '\n';
-            write_file_atomically(layout.stats_file(), stats_text);
+            const FrameStats& stats = write_frame(job, frame, simulation, image, stats_log, files, extras);
             written = frame;
-
             if (options.verbose) progress.print_above(verbose_frame_line(frame, total, backend_name, stats, extras));
             progress.update(frame, stats.fire_particles);
-        } catch (const std::exception& error) {
+        } catch (const std::bad_alloc&) {
+            files.roll_back();
             progress.clear();
-            print_error("frame " + std::to_string(frame) + ": " + error.what() + " (" + layout.root().string() +
-                        " holds " + std::to_string(written) + " complete frames)");
+            print_error("frame " + std::to_string(frame) +
+                        ": out of memory (try fewer fire.particles_per_segment or a smaller render); " +
+                        holds(layout, written));
+            return exit_runtime_failure;
+        } catch (const std::exception& error) {
+            files.roll_back();
+            progress.clear();
+            print_error("frame " + std::to_string(frame) + ": " + error.what() + "; " + holds(layout, written));
             return exit_runtime_failure;
         }
     }
     const double elapsed = progress.elapsed_seconds();
     progress.clear();
 
-    const int signal_number = InterruptWatch::received();
-    if (signal_number != 0 && written < total) {
+    // A signal during the last frame still counts: the run was stopped.
+    if (const int signal_number = InterruptWatch::received(); signal_number != 0) {
         print_note(std::string("stopped by ") + signal_name(signal_number) + " after frame " + std::to_string(written) +
-                   " of " + std::to_string(total) + "; " + layout.root().string() + " holds " +
-                   std::to_string(written) + " complete frames");
+                   " of " + std::to_string(total) + "; " + holds(layout, written));
         return exit_signal_base + signal_number;
     }
     if (!options.quiet) {

@@ -7,7 +7,6 @@
 #include <bit>
 #include <cstdint>
 #include <cstring>
-#include <fstream>
 #include <stdexcept>
 
 namespace dragonfire {
@@ -15,7 +14,7 @@ namespace dragonfire {
 namespace {
 
 // Particles converted per chunk: 4096 * 20 bytes = 80 KiB, a size at which
-// the stream writes at full speed without a large buffer.
+// write(2) runs at full speed without a large buffer.
 constexpr std::size_t chunk_particles = 4096;
 
 std::uint32_t little_endian_bits(float value)
@@ -45,36 +44,33 @@ std::string ply_header(std::size_t vertex_count, int frame)
     return header;
 }
 
-void write_ply(const FireParticles& particles, int frame, const std::filesystem::path& file)
+void write_ply(const FireParticles& particles, int frame, AtomicFile& file)
 {
     const std::size_t count = particles.size();
     for (const auto* column : {&particles.y, &particles.z, &particles.temperature, &particles.age}) {
         if (column->size() != count) {
-            throw std::runtime_error("cannot write " + file.string() +
+            throw std::runtime_error("cannot write " + file.target().string() +
                                      ": fire particle columns have different lengths");
         }
     }
-    write_atomically(file, [&](const std::filesystem::path& tmp) {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw std::runtime_error("cannot open " + tmp.string() + " for writing");
-        const std::string header = ply_header(count, frame);
-        out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    file.write(ply_header(count, frame));
 
-        const float* columns[5] = {particles.x.data(), particles.y.data(), particles.z.data(),
-                                   particles.temperature.data(), particles.age.data()};
-        std::array<std::uint32_t, chunk_particles * 5> chunk;
-        for (std::size_t begin = 0; begin < count && out; begin += chunk_particles) {
-            const std::size_t n = std::min(chunk_particles, count - begin);
-            std::uint32_t* word = chunk.data();
-            for (std::size_t i = begin; i < begin + n; ++i) {
-                for (const float* column : columns) *word++ = little_endian_bits(column[i]);
-            }
-            out.write(reinterpret_cast<const char*>(chunk.data()),
-                      static_cast<std::streamsize>(n * ply_vertex_bytes));
+    const float* columns[5] = {particles.x.data(), particles.y.data(), particles.z.data(),
+                               particles.temperature.data(), particles.age.data()};
+    std::array<std::uint32_t, chunk_particles * 5> chunk;
+    for (std::size_t begin = 0; begin < count; begin += chunk_particles) {
+        const std::size_t n = std::min(chunk_particles, count - begin);
+        std::uint32_t* word = chunk.data();
+        for (std::size_t i = begin; i < begin + n; ++i) {
+            for (const float* column : columns) *word++ = little_endian_bits(column[i]);
         }
-        out.flush();
-        if (!out) throw std::runtime_error("write failed for " + file.string() + " (disk full?)");
-    });
+        file.write(chunk.data(), n * ply_vertex_bytes);
+    }
+}
+
+void write_ply(const FireParticles& particles, int frame, const std::filesystem::path& file)
+{
+    write_atomically(file, [&](AtomicFile& out) { write_ply(particles, frame, out); });
 }
 
 }  // namespace dragonfire

@@ -10,6 +10,8 @@
 
 namespace dragonfire {
 
+class AtomicFile;
+
 // Bytes of one vertex in the payload: five float32 properties.
 inline constexpr std::size_t ply_vertex_bytes = 5 * sizeof(float);
 
@@ -17,9 +19,11 @@ inline constexpr std::size_t ply_vertex_bytes = 5 * sizeof(float);
 // number of the file, recorded in a comment.
 std::string ply_header(std::size_t vertex_count, int frame);
 
-// Writes the whole file atomically (temporary name, rename). The payload is
+// Writes the whole file atomically (core/atomic_file.h). The payload is
 // converted to little-endian in fixed-size chunks, so memory use does not grow
 // with the particle count. Throws std::runtime_error naming the file on failure.
 void write_ply(const FireParticles& particles, int frame, const std::filesystem::path& file);
+// The same into a file not yet committed (a frame stages all its files first).
+void write_ply(const FireParticles& particles, int frame, AtomicFile& file);
 
 }  // namespace dragonfire

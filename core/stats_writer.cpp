@@ -2,9 +2,14 @@
 
 #include <nlohmann/json.hpp>
 
+#include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstring>
+#include <stdexcept>
 #include <string>
+
+#include <unistd.h>
 
 namespace dragonfire {
 
@@ -57,6 +62,47 @@ std::string format_stats_line(const FrameStats& stats, const StatsLineExtras& ex
     line["backend"] = extras.backend;
     line["timings_ms"] = std::move(timings);
     return line.dump();
+}
+
+StatsLog::StatsLog(std::filesystem::path file) : file_(std::move(file))
+{
+    AtomicFile empty(file_);
+    empty.commit();
+    fd_ = empty.release_descriptor();
+}
+
+void StatsLog::append(std::string_view line)
+{
+    std::string whole(line);
+    whole += '\n';
+    std::size_t done = 0;
+    int error = 0;
+    while (done < whole.size() && error == 0) {
+        const ssize_t written = ::write(fd_.get(), whole.data() + done, whole.size() - done);
+        if (written > 0) {
+            done += static_cast<std::size_t>(written);
+        } else if (written == 0 || errno != EINTR) {
+            error = written == 0 ? ENOSPC : errno;
+        }
+    }
+    if (error == 0 && ::fsync(fd_.get()) != 0) error = errno;
+    if (error != 0) {
+        // No torn line is left behind; the write position follows the size.
+        const off_t complete = static_cast<off_t>(size_);
+        if (::ftruncate(fd_.get(), complete) == 0) ::lseek(fd_.get(), complete, SEEK_SET);
+        ::fsync(fd_.get());
+        throw std::runtime_error("cannot write " + file_.string() + ": " + std::strerror(error));
+    }
+    size_ += whole.size();
+}
+
+std::vector<std::string> complete_stats_lines(std::string_view text)
+{
+    std::vector<std::string> lines;
+    for (std::size_t begin = 0, end; (end = text.find('\n', begin)) != std::string_view::npos; begin = end + 1) {
+        lines.emplace_back(text.substr(begin, end - begin));
+    }
+    return lines;
 }
 
 }  // namespace dragonfire

@@ -3,6 +3,7 @@
 // binary (DRAGONFIRE_CLI) in a fresh temporary folder.
 #include "backends/registry.h"
 #include "cli/output_layout.h"
+#include "core/stats_writer.h"
 
 #include "tests/temp_dir.h"
 
@@ -153,10 +154,13 @@ fs::path write_scene(const TempDir& dir, const Json& scene, const std::string& n
     return file;
 }
 
+// By the rule in docs/cli.md: a last line without its newline is torn, absent.
 std::vector<Json> stats_lines(const fs::path& out)
 {
     std::vector<Json> lines;
-    for (const std::string& line : lines_of(read_text(out / "stats.jsonl"))) lines.push_back(Json::parse(line));
+    for (const std::string& line : dragonfire::complete_stats_lines(read_text(out / "stats.jsonl"))) {
+        lines.push_back(Json::parse(line));
+    }
     return lines;
 }
 
@@ -180,18 +184,16 @@ bool openmp_available()
 
 TEST(CliOutputLayout, NumbersAreOneBasedAndPaddedToFourDigitsOrMore)
 {
-    const dragonfire::cli::OutputLayout short_run("out", 48);
-    EXPECT_EQ(short_run.frame_image(1, ".png"), fs::path("out/frames/frame.0001.png"));
-    EXPECT_EQ(short_run.frame_image(48, ".exr"), fs::path("out/frames/frame.0048.exr"));
-    EXPECT_EQ(short_run.particle_file(7), fs::path("out/particles/particles.0007.ply"));
-    EXPECT_EQ(short_run.stats_file(), fs::path("out/stats.jsonl"));
-    EXPECT_EQ(dragonfire::cli::OutputLayout("out", 9999).padded(12), "0012");
-    // More digits once the last frame needs them, so names still sort.
-    const dragonfire::cli::OutputLayout long_run("out", 10000);
-    EXPECT_EQ(long_run.padded(1), "00001");
-    EXPECT_EQ(long_run.padded(10000), "10000");
-    EXPECT_EQ(dragonfire::cli::OutputLayout("out", 100000).frame_image(3, ".png"),
-              fs::path("out/frames/frame.000003.png"));
+    const dragonfire::cli::OutputLayout layout("out");
+    EXPECT_EQ(layout.frame_image(1, ".png"), fs::path("out/frames/frame.0001.png"));
+    EXPECT_EQ(layout.frame_image(48, ".exr"), fs::path("out/frames/frame.0048.exr"));
+    EXPECT_EQ(layout.particle_file(7), fs::path("out/particles/particles.0007.ply"));
+    EXPECT_EQ(layout.stats_file(), fs::path("out/stats.jsonl"));
+    EXPECT_EQ(layout.padded(12), "0012");
+    EXPECT_EQ(layout.padded(9999), "9999");
+    // More digits only once the frame number needs them, whatever the run's length.
+    EXPECT_EQ(layout.padded(10000), "10000");
+    EXPECT_EQ(layout.frame_image(100000, ".png"), fs::path("out/frames/frame.100000.png"));
 }
 
 // --help, --version, usage errors ---------------------------------------------------
@@ -612,12 +614,13 @@ TEST(CliSimulate, SigintStopsAfterTheCurrentFrameLeavingOnlyCompleteFiles)
                                  "100000", "--backend", "serial", "--particles"},
                                 capture);
     ASSERT_GT(pid, 0);
-    // Wait until at least one frame is complete, then interrupt.
+    // Wait until at least one frame is complete (stats.jsonl exists, empty,
+    // from the start of the run), then interrupt.
     const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
-    while (!fs::exists(out / "stats.jsonl") && std::chrono::steady_clock::now() < deadline) {
+    while (stats_lines(out).empty() && std::chrono::steady_clock::now() < deadline) {
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
-    ASSERT_TRUE(fs::exists(out / "stats.jsonl"));
+    ASSERT_FALSE(stats_lines(out).empty());
     ::kill(pid, SIGINT);
     const CliResult r = finish_cli(pid, capture);
     EXPECT_EQ(r.status, 130) << describe(r);

@@ -302,8 +302,8 @@ TEST(AtomicFile, FailedWriteLeavesTargetUntouchedAndNoTemporaryFile)
     const fs::path file = dir.path() / "stats.jsonl";
     write_file_atomically(file, "old\n");
     EXPECT_THROW(write_atomically(file,
-                                  [](const fs::path& tmp) {
-                                      std::ofstream(tmp) << "partial";
+                                  [](AtomicFile& tmp) {
+                                      tmp.write("partial");
                                       throw std::runtime_error("disk full");
                                   }),
                  std::runtime_error);
