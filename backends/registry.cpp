@@ -9,6 +9,7 @@
 #endif
 
 #include <algorithm>
+#include <thread>
 
 namespace dragonfire {
 
@@ -23,6 +24,18 @@ std::vector<std::string> available_backends()
 #endif
     names.push_back("serial");
     return names;
+}
+
+std::vector<std::string> known_backends() { return {"auto", "serial", "openmp", "opencl"}; }
+
+int max_threads()
+{
+#ifdef DRAGONFIRE_WITH_OPENMP
+    return openmp_max_threads();
+#else
+    const int hardware = static_cast<int>(std::min(256u, std::max(1u, std::thread::hardware_concurrency())));
+    return std::min(1024, 4 * hardware);
+#endif
 }
 
 namespace {
@@ -58,7 +71,10 @@ std::unique_ptr<Backend> make_backend(const std::string& name, const BackendOpti
     // The fastest that starts: an OpenCL GPU where there is one, else all CPU
     // cores with OpenMP (on a CPU, PoCL is slower than OpenMP), else serial.
 #ifdef DRAGONFIRE_WITH_OPENCL
-    if (options.device.empty() ? opencl_has_gpu() : true) {
+    // A device the user named is a request for OpenCL: if it does not start,
+    // say why (listing the devices) rather than run on the CPU instead.
+    if (!options.device.empty()) return make_opencl_backend(options);
+    if (opencl_has_gpu()) {
         try {
             return make_opencl_backend(options);
         } catch (const BackendError&) {

@@ -13,9 +13,18 @@ namespace dragonfire {
 // Compiled-in backend names, fastest first: "opencl", "openmp", "serial".
 std::vector<std::string> available_backends();
 
-// Creates the named backend; "auto" or "" takes the fastest that starts.
-// Throws BackendError naming the available backends when name is unknown,
-// not compiled in, or fails to start (e.g. no OpenCL device).
+// Every name --backend takes, compiled in or not: "auto", "serial", "openmp", "opencl".
+std::vector<std::string> known_backends();
+
+// The largest BackendOptions::threads a backend accepts: 4 x the hardware
+// threads, at most 1024 (openmp_max_threads() where OpenMP is compiled in).
+int max_threads();
+
+// Creates the named backend; "auto" or "" takes the fastest that starts, except
+// that a named OpenCL device (options.device) must start: it is not silently
+// replaced by a CPU backend. Throws BackendError naming the available backends
+// when name is unknown, not compiled in, or fails to start (e.g. no OpenCL
+// device, or none that options.device names).
 std::unique_ptr<Backend> make_backend(const std::string& name, const BackendOptions& options = {});
 
 // Lines describing every compiled-in backend and OpenCL platform/device.

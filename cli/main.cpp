@@ -1,41 +1,75 @@
 // The dragonfire command: argument parsing and the top-level error handling.
 // Every failure ends as one line on stderr and an exit status from
-// cli/exit_status.h; no exception escapes main.
+// cli/exit_status.h; no exception escapes main. Every argument is checked
+// here, before a command runs, so a bad one never touches OUT.
+#include "backends/registry.h"
 #include "cli/commands.h"
 #include "cli/diagnostics.h"
 #include "cli/exit_status.h"
 
 #include <CLI/CLI.hpp>
 
+#include <algorithm>
 #include <cstdint>
 #include <exception>
+#include <filesystem>
 #include <iostream>
 #include <limits>
 #include <new>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <system_error>
 #include <vector>
 
 namespace {
 
 using namespace dragonfire::cli;
 
-// An integer option in [low, high]; the message says what was expected, in
-// the same form as scene problems.
-CLI::Validator integer_in(long long low, long long high, const std::string& expected)
+const std::vector<std::string> kCommands = {"simulate", "validate", "devices"};
+const std::vector<std::string> kTopLevelOptions = {"--help", "--version"};
+constexpr const char* kExpectedCommand = "expected simulate, validate or devices";
+
+// An argument error: exit 2, one line ending with where help is.
+struct ArgumentError {
+    std::string message;
+    std::string command;  // "" for the top level
+};
+
+int report(const ArgumentError& error)
 {
-    return CLI::Validator(
-        [=](std::string& text) -> std::string {
-            long long value = 0;
-            if (!CLI::detail::lexical_cast(text, value)) return text + " is not an integer (expected " + expected + ")";
-            if (value < low || value > high) return text + " is out of range (expected " + expected + ")";
-            return {};
-        },
-        "", "integer_in");
+    print_error(error.message + "; see 'dragonfire " + (error.command.empty() ? "" : error.command + " ") + "--help'");
+    return exit_invalid_input;
 }
 
-void add_simulate(CLI::App& app, SimulateOptions& options, int& frames, std::int64_t& seed,
-                  CLI::Option*& frames_option, CLI::Option*& seed_option)
+// " (did you mean X?)", else " (EXPECTED)" (or nothing) for a name nothing matched.
+std::string suggestion_for(std::string_view typed, const std::vector<std::string>& candidates,
+                           const std::string& expected)
 {
+    const std::string nearest = nearest_name(typed, candidates);
+    if (!nearest.empty()) return " (did you mean " + nearest + "?)";
+    return expected.empty() ? std::string() : " (" + expected + ")";
+}
+
+// The simulate options as typed. Integers stay text until parse_decimal reads
+// them: CLI11's own conversion takes 0024 as octal and 0x10 as hex.
+struct SimulateArguments {
+    SimulateOptions options;
+    std::string frames, seed, threads = "0";
+    CLI::Option* frames_option = nullptr;
+    CLI::Option* seed_option = nullptr;
+};
+
+std::string threads_expectation()
+{
+    const std::string limit = std::to_string(dragonfire::max_threads());
+    return "an integer from 0 to " + limit + "; 0 takes every hardware thread, " + limit +
+           " is 4 x the hardware threads, at most 1024";
+}
+
+void add_simulate(CLI::App& app, SimulateArguments& args)
+{
+    SimulateOptions& options = args.options;
     CLI::App* simulate = app.add_subcommand("simulate", "Simulate a scene; write frames, particles and stats to OUT");
     simulate->footer(exit_status_footer);
     simulate->add_option("scene", options.scene, "Scene file (JSON, see docs/scene-format.md)")
@@ -44,20 +78,21 @@ void add_simulate(CLI::App& app, SimulateOptions& options, int& frames, std::int
     simulate->add_option("-o,--output", options.output, "Output folder; created, existing files in it are replaced")
         ->required()
         ->type_name("OUT");
-    frames_option = simulate->add_option("--frames", frames, "Frames to simulate (overrides the scene's frames)")
-                        ->check(integer_in(1, std::numeric_limits<int>::max(), "an integer >= 1"))
-                        ->type_name("N");
+    args.frames_option =
+        simulate->add_option("--frames", args.frames, "Frames to simulate, decimal (overrides the scene's frames)")
+            ->type_name("N");
     simulate->add_option("--backend", options.backend,
                          "serial, openmp, opencl, or auto: the fastest compiled-in backend that starts")
         ->capture_default_str()
         ->type_name("NAME");
     simulate->add_option("--device", options.device, "OpenCL device: index or name substring (opencl only)")
         ->type_name("I");
-    seed_option = simulate->add_option("--seed", seed, "Random seed, 0..4294967295 (overrides the scene's seed)")
-                      ->check(integer_in(0, std::numeric_limits<std::uint32_t>::max(), "an integer from 0 to 4294967295"))
-                      ->type_name("S");
-    simulate->add_option("--threads", options.threads, "CPU threads for openmp, 0 = all hardware threads")
-        ->check(integer_in(0, std::numeric_limits<int>::max(), "an integer >= 0, 0 for all hardware threads"))
+    args.seed_option =
+        simulate->add_option("--seed", args.seed, "Random seed, decimal 0..4294967295 (overrides the scene's seed)")
+            ->type_name("S");
+    simulate->add_option("--threads", args.threads,
+                         "CPU threads for openmp: 0 (all hardware threads) to " +
+                             std::to_string(dragonfire::max_threads()) + " (4 x hardware threads, at most 1024)")
         ->capture_default_str()
         ->type_name("N");
     simulate->add_flag("--particles", options.particles, "Also write particles/particles.NNNN.ply");
@@ -70,19 +105,132 @@ void add_simulate(CLI::App& app, SimulateOptions& options, int& frames, std::int
                        "OpenCL only: -cl-fast-relaxed-math; faster, but results no longer match serial");
 }
 
+// Unknown names are a typo on the command line (exit 2); a known backend that
+// is not compiled in or does not start is a runtime failure (exit 1, later).
+void check_backend_name(const std::string& name)
+{
+    const std::vector<std::string> known = dragonfire::known_backends();
+    if (std::find(known.begin(), known.end(), name) != known.end()) return;
+    throw InvalidInput("--backend " + echo_argument(name) + ": unknown backend" +
+                       suggestion_for(name, known, "expected auto, serial, openmp or opencl"));
+}
+
+// OUT may exist as a folder (files in it are replaced); anything else there is
+// refused before any work starts.
+void check_output_path(const std::filesystem::path& output)
+{
+    if (output.empty()) throw InvalidInput("-o: the output folder is empty (expected a folder to write into)");
+    std::error_code error;
+    const auto status = std::filesystem::status(output, error);
+    if (std::filesystem::exists(status) && !std::filesystem::is_directory(status))
+        throw InvalidInput("-o " + echo_argument(output.string(), 512) +
+                           ": exists and is not a directory (expected a folder to write into)");
+}
+
+// Everything simulate takes from the command line, checked and converted.
+SimulateOptions checked(SimulateArguments& args)
+{
+    SimulateOptions options = args.options;
+    if (args.frames_option->count() > 0)
+        options.frames = static_cast<int>(
+            parse_decimal("--frames", args.frames, 1, std::numeric_limits<int>::max(), "an integer >= 1"));
+    if (args.seed_option->count() > 0)
+        options.seed = static_cast<std::uint32_t>(parse_decimal(
+            "--seed", args.seed, 0, std::numeric_limits<std::uint32_t>::max(), "an integer from 0 to 4294967295"));
+    options.threads =
+        static_cast<int>(parse_decimal("--threads", args.threads, 0, dragonfire::max_threads(), threads_expectation()));
+    check_backend_name(options.backend);
+    check_output_path(options.output);
+    return options;
+}
+
+// "--partciles: unknown option (did you mean --particles?)" for the first
+// argument CLI11 could not place.
+std::string unexpected_argument(const CLI::App& command, const std::string& extra)
+{
+    if (extra.empty() || extra.front() != '-')
+        return echo_argument(extra) + ": unexpected argument (" + command.get_name() + " takes " +
+               (command.get_name() == "devices" ? "no arguments" : "one SCENE.json") + ")";
+    std::vector<std::string> names;
+    for (const CLI::Option* option : command.get_options()) {
+        for (const std::string& name : option->get_lnames()) names.push_back("--" + name);
+        for (const std::string& name : option->get_snames()) names.push_back("-" + name);
+    }
+    names.push_back("--version");
+    return echo_argument(extra) + ": unknown option for " + command.get_name() + suggestion_for(extra, names, "");
+}
+
+// "SCENE.json" for a positional, "--output OUT" for an option.
+std::string usage_name(const CLI::Option& option)
+{
+    if (option.get_positional()) return option.get_type_name();
+    return option.get_name() + " " + option.get_type_name();
+}
+
+// "--output OUT is required" for the first required argument missing.
+std::string missing_argument(const CLI::App& command, const std::string& fallback)
+{
+    for (const CLI::Option* option : command.get_options())
+        if (option->get_required() && option->count() == 0) return usage_name(*option) + " is required";
+    return fallback;
+}
+
+// CLI11 says "--frames: 1 required N missing" of an option given no value.
+std::string missing_value(const CLI::App& command, const std::string& fallback)
+{
+    if (!fallback.ends_with(" missing")) return fallback;
+    const CLI::Option* option = command.get_option_no_throw(fallback.substr(0, fallback.find(':')));
+    if (option == nullptr || option->get_positional()) return fallback;
+    return option->get_name() + ": a value is required (expected " + usage_name(*option) + ")";
+}
+
+std::string parse_error_message(const CLI::ParseError& error, const CLI::App& app, const CLI::App* command)
+{
+    if (command == nullptr) return error.what();
+    // A mistyped option is reported before what it made missing: in
+    // `simulate --partciles`, the typo is the mistake to fix first.
+    const std::vector<std::string> extras = app.remaining(true);
+    const bool extras_error = dynamic_cast<const CLI::ExtrasError*>(&error) != nullptr;
+    const bool typo = !extras.empty() && extras.front().starts_with('-');
+    if (!extras.empty() && (extras_error || typo)) return unexpected_argument(*command, extras.front());
+    if (dynamic_cast<const CLI::RequiredError*>(&error) != nullptr) return missing_argument(*command, error.what());
+    if (dynamic_cast<const CLI::ArgumentMismatch*>(&error) != nullptr) return missing_value(*command, error.what());
+    return error.what();
+}
+
+// What CLI11 itself would misreport, checked before it parses: --version
+// anywhere (CLI11 only takes it before the command, and then says "A
+// subcommand is required" of anything else), and a missing or mistyped command.
+std::optional<int> check_command(int argc, char** argv)
+{
+    for (int i = 1; i < argc && std::string_view(argv[i]) != "--"; ++i) {
+        if (std::string_view(argv[i]) == "--version") {
+            std::cout << "dragonfire " << DRAGONFIRE_VERSION << '\n';
+            return exit_success;
+        }
+    }
+    if (argc < 2) return report({"a command is required (" + std::string(kExpectedCommand) + ")", ""});
+    const std::string first = argv[1];
+    if (first == "-h" || first == "--help") return std::nullopt;
+    if (std::find(kCommands.begin(), kCommands.end(), first) != kCommands.end()) return std::nullopt;
+    if (first.front() == '-')
+        return report({echo_argument(first) + ": unknown option before the command" +
+                           suggestion_for(first, kTopLevelOptions, "expected a command first: simulate, validate or devices"),
+                       ""});
+    return report({echo_argument(first) + ": unknown command" + suggestion_for(first, kCommands, kExpectedCommand), ""});
+}
+
 int run(int argc, char** argv)
 {
+    if (const std::optional<int> status = check_command(argc, argv)) return *status;
+
     CLI::App app{"dragonfire: flames animated by structural modeling (Lamorlette & Foster 2002)", "dragonfire"};
     app.set_version_flag("--version", std::string("dragonfire ") + DRAGONFIRE_VERSION);
     app.require_subcommand(1);
     app.footer(exit_status_footer);
 
-    SimulateOptions simulate_options;
-    int frames = 0;
-    std::int64_t seed = 0;
-    CLI::Option* frames_option = nullptr;
-    CLI::Option* seed_option = nullptr;
-    add_simulate(app, simulate_options, frames, seed, frames_option, seed_option);
+    SimulateArguments simulate;
+    add_simulate(app, simulate);
 
     std::filesystem::path validate_scene;
     CLI::App* validate = app.add_subcommand("validate", "Check a scene file; list every problem");
@@ -92,32 +240,30 @@ int run(int argc, char** argv)
     CLI::App* devices = app.add_subcommand("devices", "List compiled-in backends and OpenCL platforms/devices");
     devices->footer(exit_status_footer);
 
-    // CLI11 would only say "A subcommand is required" for a mistyped command.
-    if (argc >= 2 && argv[1][0] != '-') {
-        const std::string command = argv[1];
-        if (command != "simulate" && command != "validate" && command != "devices") {
-            print_error("unknown command '" + command + "' (expected simulate, validate or devices)");
-            std::cerr << "Run 'dragonfire --help' for usage.\n";
-            return exit_invalid_input;
-        }
-    }
+    // Listed under every command's --help; check_command acts on it.
+    for (CLI::App* command : {app.get_subcommand("simulate"), validate, devices})
+        command->add_flag("--version")->description("Print the version and exit");
 
+    // check_command has made sure argv[1] is a command or asks for help.
+    const bool is_command = std::find(kCommands.begin(), kCommands.end(), argv[1]) != kCommands.end();
+    const std::string command = is_command ? argv[1] : "";
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& error) {
-        if (error.get_exit_code() == 0) return app.exit(error);  // --help, --version
-        print_error(error.what());
-        const std::vector<CLI::App*> commands = app.get_subcommands();
-        std::cerr << "Run 'dragonfire " << (commands.empty() ? std::string() : commands.front()->get_name() + " ")
-                  << "--help' for usage.\n";
-        return exit_invalid_input;
+        if (error.get_exit_code() == 0) return app.exit(error);  // --help
+        const CLI::App* parsed = is_command ? app.get_subcommand(command) : nullptr;
+        return report({parse_error_message(error, app, parsed), command});
     }
 
-    if (app.got_subcommand("validate")) return run_validate(validate_scene);
-    if (app.got_subcommand("devices")) return run_devices();
-    if (frames_option->count() > 0) simulate_options.frames = frames;
-    if (seed_option->count() > 0) simulate_options.seed = static_cast<std::uint32_t>(seed);
-    return run_simulate(simulate_options);
+    if (command == "validate") return run_validate(validate_scene);
+    if (command == "devices") return run_devices();
+    SimulateOptions options;
+    try {
+        options = checked(simulate);
+    } catch (const InvalidInput& error) {
+        return report({error.what(), command});
+    }
+    return run_simulate(options);
 }
 
 }  // namespace

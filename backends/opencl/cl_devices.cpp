@@ -9,14 +9,26 @@
 namespace dragonfire {
 namespace {
 
+// Up to the terminating NUL, without the padding some drivers put around
+// names, and with any line break turned into a space so a listing or an
+// error naming the device stays one line.
+std::string trimmed(std::string s)
+{
+    s.resize(std::min(s.size(), s.find('\0')));
+    for (char& c : s)
+        if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+    const std::size_t first = s.find_first_not_of(' ');
+    if (first == std::string::npos) return {};
+    return s.substr(first, s.find_last_not_of(' ') - first + 1);
+}
+
 std::string device_string(cl_device_id device, cl_device_info what)
 {
     std::size_t size = 0;
     if (clGetDeviceInfo(device, what, 0, nullptr, &size) != CL_SUCCESS || size == 0) return "";
     std::string s(size, '\0');
     if (clGetDeviceInfo(device, what, size, s.data(), nullptr) != CL_SUCCESS) return "";
-    s.resize(s.find('\0') == std::string::npos ? s.size() : s.find('\0'));
-    return s;
+    return trimmed(std::move(s));
 }
 
 std::string platform_string(cl_platform_id platform, cl_platform_info what)
@@ -25,8 +37,7 @@ std::string platform_string(cl_platform_id platform, cl_platform_info what)
     if (clGetPlatformInfo(platform, what, 0, nullptr, &size) != CL_SUCCESS || size == 0) return "";
     std::string s(size, '\0');
     if (clGetPlatformInfo(platform, what, size, s.data(), nullptr) != CL_SUCCESS) return "";
-    s.resize(s.find('\0') == std::string::npos ? s.size() : s.find('\0'));
-    return s;
+    return trimmed(std::move(s));
 }
 
 template <typename T>
@@ -43,10 +54,12 @@ std::string lower(std::string s)
     return s;
 }
 
+// "[0] NAME (...); [1] NAME (...)": on the error's own line, so a log shows
+// what --device could have named.
 std::string device_list(const std::vector<ClDeviceInfo>& devices)
 {
     std::string s;
-    for (std::size_t i = 0; i < devices.size(); ++i) s += "\n  " + cl_device_line(i, devices[i]);
+    for (std::size_t i = 0; i < devices.size(); ++i) s += (i == 0 ? "" : "; ") + cl_device_line(i, devices[i]);
     return s;
 }
 
@@ -122,13 +135,13 @@ ClDeviceInfo cl_select_device(const std::vector<ClDeviceInfo>& devices, const st
     if (is_index) {
         const unsigned long index = selector.size() > 9 ? devices.size() : std::stoul(selector);
         if (index < devices.size()) return devices[index];
-        fail("--device " + selector + " is out of range (expected an index below " + std::to_string(devices.size()) +
-             " or a name substring); devices:" + device_list(devices));
+        fail("--device " + selector + " is out of range (expected an index from 0 to " +
+             std::to_string(devices.size() - 1) + " or a name substring); devices: " + device_list(devices));
     }
     const std::string needle = lower(selector);
     for (const ClDeviceInfo& d : devices)
         if (lower(d.name).find(needle) != std::string::npos) return d;
-    fail("--device '" + selector + "' matches no device name (expected an index or a name substring); devices:" +
+    fail("--device '" + selector + "' matches no device name (expected an index or a name substring); devices: " +
          device_list(devices));
 }
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstring>
 #include <map>
+#include <string>
 #include <string_view>
 
 namespace dragonfire {
@@ -25,6 +26,29 @@ struct DeviceArray {
 // Splat tiling (see splat.cl): tile edge in pixels, particles per binning block.
 constexpr std::size_t kSplatTile = 32;
 constexpr std::size_t kSplatBlock = 4096;
+
+// The device compiler's log on one line ("a | b"), cut after kBuildLogBytes:
+// the first diagnostics are the ones that matter, and an error stays one line.
+constexpr std::size_t kBuildLogBytes = 2000;
+
+std::string build_log_line(const std::string& log)
+{
+    std::string line;
+    std::size_t start = 0;
+    while (start < log.size() && line.size() < kBuildLogBytes) {
+        std::size_t end = log.find_first_of("\r\n", start);
+        if (end == std::string::npos) end = log.size();
+        const std::size_t first = log.find_first_not_of(" \t", start);
+        if (first < end) line += (line.empty() ? "" : " | ") + log.substr(first, end - first);
+        start = end + 1;
+    }
+    for (char& c : line)
+        if (c == '\t') c = ' ';
+    const bool cut = start < log.size() || line.size() > kBuildLogBytes;
+    if (line.size() > kBuildLogBytes) line.resize(kBuildLogBytes);
+    if (cut) line += " ...";
+    return line.empty() ? std::string("(empty)") : line;
+}
 
 std::size_t round_up(std::size_t n, std::size_t multiple) { return (n + multiple - 1) / multiple * multiple; }
 
@@ -208,8 +232,8 @@ ClProgram OpenCLBackendImpl::build(const std::string& file, const std::string& s
         if (size) clGetProgramBuildInfo(program.get(), device_.device, CL_PROGRAM_BUILD_LOG, size, log.data(), nullptr);
         log.resize(std::min(log.size(), log.find('\0')));
         throw BackendError("OpenCL: kernel source " + file + " failed to build for " + device_.name + " (" +
-                           cl_error_name(err) + ", options '" + build_options + "'); build log:\n" + log + "\n(" +
-                           kOpenCLAlternatives + ")");
+                           cl_error_name(err) + ", options '" + build_options + "'); build log: " +
+                           build_log_line(log) + " (" + kOpenCLAlternatives + ")");
     }
     return program;
 }
@@ -598,7 +622,7 @@ std::vector<std::string> opencl_describe_devices()
     std::vector<std::string> lines;
     const std::vector<ClDeviceInfo> devices = cl_list_devices();
     if (devices.empty()) {
-        lines.push_back("  opencl: no OpenCL platform or device found");
+        lines.push_back("  opencl: no OpenCL platform or device found (is an ICD such as pocl-opencl-icd installed?)");
         return lines;
     }
     cl_platform_id platform = nullptr;

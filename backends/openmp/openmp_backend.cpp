@@ -11,8 +11,12 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
 #include <string>
+#include <thread>
 #include <vector>
+
+#include <sched.h>
 
 namespace dragonfire {
 namespace {
@@ -247,6 +251,10 @@ public:
         FireChunk* chunks = chunks_.data();
         const std::ptrdiff_t nc = static_cast<std::ptrdiff_t>(chunks_.size());
         std::size_t accepted = 0;
+        // No exception may leave an OpenMP region (it would end the process):
+        // a failure to size `out` is caught in the single, every thread skips
+        // the copy, and it is rethrown once the team has joined.
+        std::exception_ptr failure;
 #pragma omp parallel num_threads(threads_) if (total >= kParallelCandidates)
         {
 #pragma omp for schedule(dynamic, 1)
@@ -265,11 +273,18 @@ public:
                     chunks[c].offset = accepted;
                     accepted += chunks[c].accepted;
                 }
-                out.resize(accepted);
-            }  // implicit barrier: out is sized before anyone copies
+                try {
+                    out.resize(accepted);
+                } catch (...) {
+                    failure = std::current_exception();
+                }
+            }  // implicit barrier: out is sized (or failure set) before anyone copies
+            if (!failure) {  // the same for every thread, so all or none reach the loop
 #pragma omp for schedule(dynamic, 4) nowait
-            for (std::ptrdiff_t c = 0; c < nc; ++c) copy_chunk(chunks[c], stage_, out);
+                for (std::ptrdiff_t c = 0; c < nc; ++c) copy_chunk(chunks[c], stage_, out);
+            }
         }
+        if (failure) std::rethrow_exception(failure);
     }
 
     void splat(const FireParticles& particles, const df_render_params& params, Image& image) override
@@ -369,11 +384,30 @@ private:
 
 }  // namespace
 
+namespace {
+
+// The CPUs this process may run on, as omp_get_num_procs() counts them, but
+// without starting the OpenMP runtime: checking --threads for a serial run must
+// not initialize it (LLVM's libomp, for one, registers itself in /dev/shm).
+int usable_cpus()
+{
+    cpu_set_t cpus;
+    CPU_ZERO(&cpus);
+    if (sched_getaffinity(0, sizeof cpus, &cpus) == 0 && CPU_COUNT(&cpus) > 0) return CPU_COUNT(&cpus);
+    return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 1024u));
+}
+
+}  // namespace
+
+int openmp_max_threads() { return std::min(1024, 4 * usable_cpus()); }
+
 std::unique_ptr<Backend> make_openmp_backend(const BackendOptions& options)
 {
-    if (options.threads < 0)
+    const int limit = openmp_max_threads();
+    if (options.threads < 0 || options.threads > limit)
         throw BackendError("openmp: --threads " + std::to_string(options.threads) +
-                           " is negative (expected 0 for all hardware threads, or a positive count)");
+                           " is out of range (expected 0 for all hardware threads, or a count up to " +
+                           std::to_string(limit) + ")");
     const int threads = options.threads == 0 ? omp_get_num_procs() : options.threads;
     return std::make_unique<OpenMPBackend>(threads);
 }

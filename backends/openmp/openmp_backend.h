@@ -12,7 +12,13 @@
 
 namespace dragonfire {
 
-// options.threads: 0 takes every hardware thread; a negative count is a BackendError.
+// The most threads the backend takes: 4 x the hardware threads it may run on,
+// at most 1024. More only adds scheduling cost; tens of thousands crash inside
+// libgomp, and each thread reserves a stack.
+int openmp_max_threads();
+
+// options.threads: 0 takes every hardware thread; a count below 0 or above
+// openmp_max_threads() is a BackendError.
 std::unique_ptr<Backend> make_openmp_backend(const BackendOptions& options);
 
 }  // namespace dragonfire
