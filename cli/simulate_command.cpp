@@ -39,35 +39,6 @@ double milliseconds_since(Clock::time_point start)
     return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
 }
 
-std::string joined(const std::vector<std::string>& names)
-{
-    std::string text;
-    for (const std::string& name : names) text += (text.empty() ? "" : ", ") + name;
-    return text;
-}
-
-// Unknown names are a typo on the command line (exit 2); a known backend
-// that is not compiled in or does not start is a runtime failure (exit 1).
-void check_backend_name(const std::string& name)
-{
-    for (const char* known : {"auto", "serial", "openmp", "opencl"}) {
-        if (name == known) return;
-    }
-    throw InvalidInput("--backend " + name + ": unknown backend (available: auto, " + joined(available_backends()) +
-                       ")");
-}
-
-// OUT may exist as a folder (files in it are replaced); anything else there
-// is refused before any work starts.
-void check_output_path(const std::filesystem::path& output)
-{
-    std::error_code error;
-    const auto status = std::filesystem::status(output, error);
-    if (std::filesystem::exists(status) && !std::filesystem::is_directory(status)) {
-        throw InvalidInput("-o " + output.string() + ": exists and is not a directory (expected a folder to write into)");
-    }
-}
-
 void create_folder(const std::filesystem::path& folder)
 {
     std::error_code error;
@@ -209,13 +180,9 @@ const FrameStats& write_frame(const FrameJob& job, int frame, Simulation& simula
 int run_simulate(const SimulateOptions& options)
 {
     // 1. Everything that can be refused is checked before OUT is touched.
-    check_backend_name(options.backend);
-    check_output_path(options.output);
+    // (main.cpp has checked the backend name and that OUT is not a file.)
     const std::optional<Scene> scene = load_scene(options.scene, SceneOverrides{options.frames, options.seed});
-    if (!scene) {
-        print_note("nothing was written");
-        return exit_invalid_input;
-    }
+    if (!scene) return exit_invalid_input;
 
     BackendOptions backend_options;
     backend_options.threads = options.threads;
