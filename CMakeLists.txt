@@ -7,6 +7,8 @@ option(DRAGONFIRE_WITH_OPENCL "Build the OpenCL backend" ON)
 option(DRAGONFIRE_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(DRAGONFIRE_BUILD_BENCH "Build the Google Benchmark suites" ON)
 option(DRAGONFIRE_NATIVE "Tune for the build machine (-march=native); off keeps the binary portable" OFF)
+option(DRAGONFIRE_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer; the first error stops the program" OFF)
+option(DRAGONFIRE_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; implies the sanitizers)" OFF)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -20,7 +22,26 @@ endif()
 # multiply-add contraction anywhere, so results can be compared bit for bit.
 add_compile_options(-ffp-contract=off -Wall -Wextra)
 if(DRAGONFIRE_NATIVE)
-  add_compile_options(-march=native -mtune=sapphirerapids -mprefer-vector-width=512)
+  add_compile_options(-march=native)
+endif()
+
+# Sanitizers: every target, so a fault in any library the tests reach aborts
+# the test (-fno-sanitize-recover: UBSan would otherwise print and go on).
+if(DRAGONFIRE_SANITIZE OR DRAGONFIRE_FUZZ)
+  set(_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_compile_options(${_sanitizers})
+  add_link_options(${_sanitizers})
+endif()
+if(DRAGONFIRE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "DRAGONFIRE_FUZZ=ON needs clang (libFuzzer): configure with "
+                        "-DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++, as scripts/fuzz.sh does")
+  endif()
+  if(NOT DRAGONFIRE_BUILD_TESTS)
+    message(FATAL_ERROR "DRAGONFIRE_FUZZ=ON needs DRAGONFIRE_BUILD_TESTS=ON (the fuzz targets live in tests/fuzz)")
+  endif()
+  # Coverage instrumentation everywhere; only the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
 endif()
 
 # Dependencies (all from Debian's archive) ----------------------------------------

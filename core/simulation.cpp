@@ -59,6 +59,9 @@ double Simulation::time() const { return frames_done_ / scene_.fps; }
 
 double Simulation::frame_dt() const { return 1.0 / scene_.fps; }
 
+// One frame, in this order (docs/model.md "One frame step"): 1 integrate,
+// 2 emit, 3 resample, 4 separate and retire, 5 arc tables and fire particles.
+// Rendering (6) is the separate render() call.
 void Simulation::step()
 {
     const double t = time();
@@ -95,7 +98,7 @@ void Simulation::render(Image& image)
     stats_.transfer_bytes += backend_.take_transfer_bytes();
 }
 
-// Step 2: every point moves by eq. 4.1 on the backend, then cools and ages.
+// Step 1: every point moves by eq. 4.1 on the backend, then cools and ages.
 void Simulation::integrate(double t)
 {
     std::size_t n = 0;
@@ -178,7 +181,7 @@ void Simulation::integrate(double t)
     }
 }
 
-// Step 1 (after the move, so a new point sits on the burning surface in the
+// Step 2 (after the move, so a new point sits on the burning surface in the
 // frame it is born, thesis 3.5): every `growth` frames each attached spline
 // gets a new base end point and control points between it and the old base.
 void Simulation::emit(double t)

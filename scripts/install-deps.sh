@@ -1,13 +1,63 @@
 #!/usr/bin/env bash
-# Installs every build, test and run dependency from Debian 12's archive.
+# Installs every Debian 12 package that the build, the tests (OpenCL on PoCL),
+# the sanitizer run, the fuzzer and the quickstart need. Idempotent: when
+# every package is installed already it changes nothing and needs no network.
+# scripts/check-deps.sh checks this list against what a build really uses;
+# `install-deps.sh --list` prints it.
 set -euo pipefail
-SUDO=""
-if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+PACKAGES=(
+  # compilers and build tools (GCC with its ASan/UBSan/OpenMP runtimes)
+  build-essential cmake ninja-build
+  # libraries the code includes and links
+  nlohmann-json3-dev libglm-dev libcli11-dev libopenimageio-dev
+  # Debian 12's OpenImageIO CMake config requires its tools' binaries to exist,
+  # and loads Imath's config (reached only through a virtual package otherwise)
+  openimageio-tools libimath-dev
+  # OpenCL: headers, the ICD loader, PoCL as the CPU device
+  opencl-c-headers ocl-icd-opencl-dev pocl-opencl-icd
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # clang: the OpenCL C syntax tests, and libFuzzer with its sanitizer runtimes;
+  # llvm: llvm-symbolizer for readable fuzzer stack traces, and the llvm-ar
+  # that CMake archives with under clang
+  clang libclang-rt-14-dev llvm
+  # lists OpenCL platforms and devices independently of dragonfire (diagnosis)
+  clinfo
+)
+
+if [ "${1:-}" = "--list" ]; then
+  printf '%s\n' "${PACKAGES[@]}"
+  exit 0
+fi
+
+missing=()
+for package in "${PACKAGES[@]}"; do
+  if [ "$(dpkg-query -W -f='${db:Status-Status}' "$package" 2>/dev/null)" != "installed" ]; then
+    missing+=("$package")
+  fi
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages are installed"
+  exit 0
+fi
+
+SUDO=()
+if [ "$(id -u)" -ne 0 ]; then
+  if ! command -v sudo >/dev/null; then
+    echo "install-deps: error: not root and sudo is missing (expected: run as root, or install sudo)" >&2
+    exit 1
+  fi
+  SUDO=(sudo)
+fi
+echo "install-deps: installing ${missing[*]}"
+log="$(mktemp)"
+trap 'rm -f "$log"' EXIT
 export DEBIAN_FRONTEND=noninteractive
-$SUDO apt-get update -qq
-$SUDO apt-get install -y -qq --no-install-recommends \
-  build-essential cmake ninja-build pkg-config \
-  libopenimageio-dev openimageio-tools nlohmann-json3-dev libglm-dev libcli11-dev \
-  libgtest-dev libgmock-dev libbenchmark-dev \
-  ocl-icd-opencl-dev opencl-headers opencl-clhpp-headers pocl-opencl-icd clinfo \
-  clang
+# apt's progress goes to a log, shown only when something fails.
+if ! { "${SUDO[@]}" apt-get update -qq && "${SUDO[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"; } >"$log" 2>&1; then
+  cat "$log" >&2
+  echo "install-deps: error: apt-get failed (see above)" >&2
+  exit 1
+fi
+echo "install-deps: done"

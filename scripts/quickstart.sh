@@ -7,3 +7,4 @@ bash scripts/install-deps.sh
 bash scripts/build.sh
 ./build/cli/dragonfire simulate scenes/campfire.json -o out/campfire
 echo "frames: $(pwd)/out/campfire/frames"
+echo "binary: $(pwd)/build/cli/dragonfire (to call it as dragonfire: export PATH=\"$(pwd)/build/cli:\$PATH\")"

@@ -1,7 +1,14 @@
 #!/usr/bin/env bash
-# Builds (if needed) and runs the whole test suite: unit, physics,
-# cross-backend equivalence (OpenCL on PoCL), CLI end to end.
+# The README's test command. Builds (if needed) and runs the whole test suite:
+# unit, physics, cross-backend equivalence (OpenCL on PoCL), CLI end to end,
+# the documented examples. Then checks that install-deps.sh lists every
+# package this build uses (scripts/check-deps.sh, and its own test), and runs
+# the whole suite again under ASan + UBSan (scripts/test-sanitizers.sh).
+# DRAGONFIRE_BUILD_DIR overrides the build folder.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+dir="${DRAGONFIRE_BUILD_DIR:-build}"
 bash scripts/build.sh
-ctest --test-dir build --output-on-failure -j "$(nproc)"
+ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
+bash scripts/test-check-deps.sh "$dir"
+bash scripts/test-sanitizers.sh

@@ -33,3 +33,7 @@ gtest_discover_tests(dragonfire_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 6
 
 # The OpenCL C syntax check needs only clang, not an OpenCL device or runtime.
 include(${CMAKE_CURRENT_SOURCE_DIR}/opencl_syntax.cmake)
+
+if(DRAGONFIRE_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# Builds the whole project with AddressSanitizer + UndefinedBehaviorSanitizer
+# (DRAGONFIRE_SANITIZE=ON, GCC) into build-asan/ and runs the whole test
+# suite there; the first memory error, leak or undefined behaviour fails it.
+# DRAGONFIRE_ASAN_DIR overrides the build folder.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+dir="${DRAGONFIRE_ASAN_DIR:-build-asan}"
+
+# halt_on_error: a report fails the test that caused it. Leak detection stays
+# on with no suppression, OpenCL on PoCL included (docs/backends.md,
+# "Sanitizers and fuzzing", says why none is needed). Set before the build:
+# the build runs the test binary to list its tests.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=1}"
+export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
+
+cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DDRAGONFIRE_SANITIZE=ON -DDRAGONFIRE_BUILD_BENCH=OFF "$@" >/dev/null
+cmake --build "$dir" -j "$(nproc)"
+ctest --test-dir "$dir" --output-on-failure -j "$(nproc)"
+# The sanitizer runtimes come from GCC's packages: check they are installed.
+bash scripts/check-deps.sh "$dir"
