@@ -479,6 +479,12 @@ private:
         } else if (const std::size_t colon = detail.find(": "); colon != std::string_view::npos) {
             detail.remove_prefix(colon + 2);
         }
+        // "last read: '...'" echoes raw input (which may hold "; " itself, or
+        // invalid UTF-8) and always comes last: drop it before splitting.
+        if (const std::size_t echo = detail.find("last read:"); echo != std::string_view::npos) {
+            detail = detail.substr(0, echo);
+            while (detail.ends_with(' ') || detail.ends_with(';')) detail.remove_suffix(1);
+        }
         std::string reason, expected;
         while (!detail.empty()) {
             const std::size_t cut = detail.find("; ");
@@ -489,7 +495,8 @@ private:
             detail.remove_prefix(cut + 2);
         }
         if (reason.empty()) reason = "syntax error";
-        return reason + " (expected " + (expected.empty() ? std::string("valid JSON") : expected) + ")";
+        return unquoted(reason, 512) + " (expected " +
+               (expected.empty() ? std::string("valid JSON") : unquoted(expected, 512)) + ")";
     }
 };
 

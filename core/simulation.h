@@ -1,5 +1,5 @@
-// Orchestration of one frame step (DESIGN.md "One step of the simulation"):
-// emit, integrate (backend), resample, separate and retire, fire particles
+// Orchestration of one frame step (docs/model.md "One frame step"):
+// integrate (backend), emit, resample, separate and retire, fire particles
 // (backend). Rendering is a separate call so --no-render skips it.
 #pragma once
 

@@ -19,6 +19,8 @@
 
 #include <gtest/gtest.h>
 
+#include "tests/sanitized.h"
+
 #include <algorithm>
 #include <cstdio>
 #include <cstdlib>
@@ -38,14 +40,6 @@
 
 extern char** environ;
 
-// An address-space limit and a sanitizer's shadow memory do not mix.
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__)
-#define DRAGONFIRE_TEST_SANITIZED 1
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer) || __has_feature(memory_sanitizer)
-#define DRAGONFIRE_TEST_SANITIZED 1
-#endif
-#endif
 
 namespace {
 

@@ -8,6 +8,8 @@
 #include "tests/temp_dir.h"
 
 #include <gtest/gtest.h>
+
+#include "tests/sanitized.h"
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -443,6 +445,9 @@ TEST(HostileScene, ManyKeysParseInLinearTime)
 
 TEST(HostileScene, LongKeyframeListsAreCheckedInLinearTime)
 {
+#ifdef DRAGONFIRE_TEST_SANITIZED
+    GTEST_SKIP() << "its time bound does not hold at a sanitizer's speed";
+#endif
     // The cross-field rules look at every key time: evaluating each one from
     // the first key took quadratic time (100k keys: 6 s; 300k: about a minute).
     const std::size_t n = 300000;
@@ -695,6 +700,9 @@ TEST(HostileSceneCli, ValidateKeepsTheDocumentedProblemForm)
 
 TEST(HostileSceneCli, AddressSpaceLimitBoundsTheParticleBudget)
 {
+#ifdef DRAGONFIRE_TEST_SANITIZED
+    GTEST_SKIP() << "an address-space limit does not work under a sanitizer";
+#endif
     const TempDir dir;
     const fs::path scene = dir / "heavy.json";
     auto write_scene = [&](long long pps) {

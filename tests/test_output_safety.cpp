@@ -15,6 +15,8 @@
 #include "tests/temp_dir.h"
 
 #include <gtest/gtest.h>
+
+#include "tests/sanitized.h"
 #include <nlohmann/json.hpp>
 #include <OpenImageIO/imageio.h>
 
@@ -769,6 +771,9 @@ TEST(OutputSafetyCli, FileSizeLimitOnStatsLeavesOnlyCompleteLinesAndNoFilesOfThe
 
 TEST(OutputSafetyCli, OutOfMemoryInTheFrameLoopNamesTheCauseAndTheCompleteFrames)
 {
+#ifdef DRAGONFIRE_TEST_SANITIZED
+    GTEST_SKIP() << "a heap limit does not work under a sanitizer";
+#endif
     // About 1.3 GiB per frame once the flame has grown, within the memory
     // budget checked up front (RAM, cgroup, RLIMIT_AS), but the heap is
     // limited to 256 MiB: an allocation fails after a few frames.
