@@ -13,14 +13,18 @@ option(DRAGONFIRE_FUZZ "Build the libFuzzer targets in tests/fuzz (needs clang; 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
-if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+include(GNUInstallDirs)
+# Only a top-level build picks its own build type; a parent's choice stands.
+if(PROJECT_IS_TOP_LEVEL AND NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
 # The serial reference and every CPU backend must round identically to the
 # OpenCL kernels (which disable contraction with FP_CONTRACT OFF): no fused
 # multiply-add contraction anywhere, so results can be compared bit for bit.
-add_compile_options(-ffp-contract=off -Wall -Wextra)
+add_compile_options(-ffp-contract=off)
+# Warnings for our own targets only (dragonfire_layer), never a parent's.
+set(DRAGONFIRE_WARNINGS -Wall -Wextra)
 if(DRAGONFIRE_NATIVE)
   add_compile_options(-march=native)
 endif()

@@ -11,7 +11,7 @@
 #include <algorithm>
 #include <thread>
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 std::vector<std::string> available_backends()
 {
@@ -103,4 +103,4 @@ std::vector<std::string> describe_devices()
     return lines;
 }
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -2,13 +2,13 @@
 // (DRAGONFIRE_WITH_OPENMP / _OPENCL); asking for another is a clear error.
 #pragma once
 
-#include "core/backend.h"
+#include "core/sim/backend.h"
 
 #include <memory>
 #include <string>
 #include <vector>
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 // Compiled-in backend names, fastest first: "opencl", "openmp", "serial".
 std::vector<std::string> available_backends();
@@ -30,4 +30,4 @@ std::unique_ptr<Backend> make_backend(const std::string& name, const BackendOpti
 // Lines describing every compiled-in backend and OpenCL platform/device.
 std::vector<std::string> describe_devices();
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -7,7 +7,7 @@
 
 #include <cstddef>
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 // Adds the particle's increments to `sums`, an RGBA buffer of `width` pixels
 // per row.
@@ -29,4 +29,4 @@ __attribute__((always_inline)) inline void splat_accumulate(const df_splat_parti
     }
 }
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -2,8 +2,8 @@
 // thesis' workload (one emitter, one spline, 15 segments), built in code.
 #pragma once
 
-#include "core/backend.h"
-#include "core/fire_particles.h"
+#include "core/sim/backend.h"
+#include "core/model/fire_particles.h"
 
 #include <benchmark/benchmark.h>
 
@@ -13,6 +13,7 @@
 #include <vector>
 
 namespace dragonfire::bench {
+using namespace dragonfire::core;
 
 // A backend under a benchmark name: every compiled-in backend that starts
 // here, plus "openmp-1thread" so the OpenMP scaling can be read off one run.

@@ -3,6 +3,7 @@
 #include "bench/bench_common.h"
 
 namespace dragonfire::bench {
+using namespace dragonfire::core;
 
 void register_fire_benchmarks()
 {

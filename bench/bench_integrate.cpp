@@ -2,12 +2,13 @@
 // substeps with four wind fields, one of each type.
 #include "bench/bench_common.h"
 
-#include "core/scene.h"
-#include "core/wind.h"
+#include "core/model/scene.h"
+#include "core/model/wind.h"
 
 #include <random>
 
 namespace dragonfire::bench {
+using namespace dragonfire::core;
 namespace {
 
 constexpr std::size_t kPoints = 100000;

@@ -3,10 +3,10 @@
 #include "bench/bench_common.h"
 
 #include "backends/registry.h"
-#include "core/arc_table.h"
-#include "core/catmull_rom.h"
-#include "core/scene.h"
-#include "core/spline.h"
+#include "core/model/arc_table.h"
+#include "core/model/catmull_rom.h"
+#include "core/model/scene.h"
+#include "core/model/spline.h"
 #include "kernels/df_rng.h"
 
 #include <benchmark/benchmark.h>
@@ -16,6 +16,7 @@
 #include <memory>
 
 namespace dragonfire::bench {
+using namespace dragonfire::core;
 
 const std::vector<NamedBackend>& backends()
 {

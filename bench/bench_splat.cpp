@@ -4,11 +4,12 @@
 #include "bench/bench_common.h"
 
 #include "backends/serial/serial_backend.h"
-#include "core/camera.h"
-#include "core/image.h"
-#include "core/scene.h"
+#include "core/render/camera.h"
+#include "core/render/image.h"
+#include "core/model/scene.h"
 
 namespace dragonfire::bench {
+using namespace dragonfire::core;
 namespace {
 
 constexpr std::size_t kTargetParticles = 1500000;

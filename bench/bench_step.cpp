@@ -2,10 +2,11 @@
 // emitter, one spline, ~15 segments alive, 100,000 candidates per segment.
 #include "bench/bench_common.h"
 
-#include "core/scene.h"
-#include "core/simulation.h"
+#include "core/model/scene.h"
+#include "core/sim/simulation.h"
 
 namespace dragonfire::bench {
+using namespace dragonfire::core;
 namespace {
 
 Scene thesis_scene()

@@ -4,13 +4,12 @@ add_library(dragonfire_cli_commands STATIC
   devices_command.cpp
   diagnostics.cpp
   interrupt.cpp
-  output_layout.cpp
   progress.cpp
   scene_loading.cpp
   simulate_command.cpp
   validate_command.cpp
 )
-target_link_libraries(dragonfire_cli_commands PUBLIC dragonfire CLI11::CLI11)
+target_link_libraries(dragonfire_cli_commands PUBLIC dragonfire_internal CLI11::CLI11)
 
 add_executable(dragonfire_cli main.cpp)
 set_target_properties(dragonfire_cli PROPERTIES OUTPUT_NAME dragonfire)

@@ -6,6 +6,7 @@
 #include <iostream>
 
 namespace dragonfire::cli {
+using namespace dragonfire::core;
 
 int run_devices()
 {

@@ -1,5 +1,7 @@
 #include "cli/diagnostics.h"
 
+#include "core/util/text.h"
+
 #include "cli/exit_status.h"
 
 #include <algorithm>
@@ -11,6 +13,7 @@
 #include <vector>
 
 namespace dragonfire::cli {
+using namespace dragonfire::core;
 
 namespace {
 
@@ -96,25 +99,6 @@ std::string bare_name(std::string_view name)
     std::transform(lowered.begin(), lowered.end(), lowered.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return lowered;
-}
-
-// Optimal string alignment distance: edits plus adjacent transpositions.
-std::size_t edit_distance(std::string_view a, std::string_view b)
-{
-    const std::size_t n = a.size(), m = b.size();
-    std::vector<std::size_t> d((n + 1) * (m + 1));
-    auto at = [&](std::size_t i, std::size_t j) -> std::size_t& { return d[i * (m + 1) + j]; };
-    for (std::size_t i = 0; i <= n; ++i) at(i, 0) = i;
-    for (std::size_t j = 0; j <= m; ++j) at(0, j) = j;
-    for (std::size_t i = 1; i <= n; ++i) {
-        for (std::size_t j = 1; j <= m; ++j) {
-            const std::size_t cost = a[i - 1] == b[j - 1] ? 0 : 1;
-            at(i, j) = std::min({at(i - 1, j) + 1, at(i, j - 1) + 1, at(i - 1, j - 1) + cost});
-            if (i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1])
-                at(i, j) = std::min(at(i, j), at(i - 2, j - 2) + 1);
-        }
-    }
-    return at(n, m);
 }
 
 // Edits a typo of a name this long may plausibly have: one in a short name,

@@ -62,7 +62,7 @@ struct SimulateArguments {
 
 std::string threads_expectation()
 {
-    const std::string limit = std::to_string(dragonfire::max_threads());
+    const std::string limit = std::to_string(dragonfire::core::max_threads());
     return "an integer from 0 to " + limit + "; 0 takes every hardware thread, " + limit +
            " is 4 x the hardware threads, at most 1024";
 }
@@ -92,7 +92,7 @@ void add_simulate(CLI::App& app, SimulateArguments& args)
             ->type_name("S");
     simulate->add_option("--threads", args.threads,
                          "CPU threads for openmp: 0 (all hardware threads) to " +
-                             std::to_string(dragonfire::max_threads()) + " (4 x hardware threads, at most 1024)")
+                             std::to_string(dragonfire::core::max_threads()) + " (4 x hardware threads, at most 1024)")
         ->capture_default_str()
         ->type_name("N");
     simulate->add_flag("--particles", options.particles, "Also write particles/particles.NNNN.ply");
@@ -109,7 +109,7 @@ void add_simulate(CLI::App& app, SimulateArguments& args)
 // is not compiled in or does not start is a runtime failure (exit 1, later).
 void check_backend_name(const std::string& name)
 {
-    const std::vector<std::string> known = dragonfire::known_backends();
+    const std::vector<std::string> known = dragonfire::core::known_backends();
     if (std::find(known.begin(), known.end(), name) != known.end()) return;
     throw InvalidInput("--backend " + echo_argument(name) + ": unknown backend" +
                        suggestion_for(name, known, "expected auto, serial, openmp or opencl"));
@@ -138,7 +138,7 @@ SimulateOptions checked(SimulateArguments& args)
         options.seed = static_cast<std::uint32_t>(parse_decimal(
             "--seed", args.seed, 0, std::numeric_limits<std::uint32_t>::max(), "an integer from 0 to 4294967295"));
     options.threads =
-        static_cast<int>(parse_decimal("--threads", args.threads, 0, dragonfire::max_threads(), threads_expectation()));
+        static_cast<int>(parse_decimal("--threads", args.threads, 0, dragonfire::core::max_threads(), threads_expectation()));
     check_backend_name(options.backend);
     check_output_path(options.output);
     return options;

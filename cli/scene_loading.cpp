@@ -1,7 +1,7 @@
 #include "cli/scene_loading.h"
 
 #include "cli/diagnostics.h"
-#include "core/scene_parse.h"
+#include "core/scene/scene_parse.h"
 
 #include <algorithm>
 #include <iostream>
@@ -10,6 +10,7 @@
 #include <vector>
 
 namespace dragonfire::cli {
+using namespace dragonfire::core;
 
 namespace {
 

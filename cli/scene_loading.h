@@ -2,7 +2,7 @@
 // applied to the parsed scene and checked by the same rules as the file.
 #pragma once
 
-#include "core/scene.h"
+#include "core/model/scene.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -10,6 +10,7 @@
 #include <optional>
 
 namespace dragonfire::cli {
+using namespace dragonfire::core;
 
 struct SceneOverrides {
     std::optional<int> frames;           // --frames

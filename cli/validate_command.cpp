@@ -2,13 +2,14 @@
 
 #include "cli/exit_status.h"
 #include "cli/scene_loading.h"
-#include "core/scene_parse.h"
+#include "core/scene/scene_parse.h"
 
 #include <cstdio>
 #include <iostream>
 #include <string>
 
 namespace dragonfire::cli {
+using namespace dragonfire::core;
 
 namespace {
 

@@ -1,11 +1,11 @@
 // Animated<T>: constant values, linear interpolation between keys, and holding
 // the first and last key outside them.
-#include "core/animated.h"
+#include "core/model/animated.h"
 
 #include <glm/vec3.hpp>
 #include <gtest/gtest.h>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 TEST(Animated, ConstantIsTheSameAtEveryTime)
@@ -77,4 +77,4 @@ TEST(Animated, KeysAreKeptAsGiven)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

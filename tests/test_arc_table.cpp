@@ -1,5 +1,5 @@
 // The arc-length table and its rotation-minimizing frame (Algorithm 5.6, fixed).
-#include "core/arc_table.h"
+#include "core/model/arc_table.h"
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 Spline polyline(const std::vector<glm::vec3>& positions)
@@ -113,4 +113,4 @@ TEST(ArcTable, DegenerateSplinesGiveFiniteTables)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

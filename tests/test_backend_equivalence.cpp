@@ -5,12 +5,12 @@
 // 60-frame run of the shipped campfire scene.
 #include "backends/registry.h"
 #include "backends/serial/serial_backend.h"
-#include "core/backend.h"
-#include "core/camera.h"
-#include "core/scene.h"
-#include "core/scene_parse.h"
-#include "core/simulation.h"
-#include "core/wind.h"
+#include "core/sim/backend.h"
+#include "core/render/camera.h"
+#include "core/model/scene.h"
+#include "core/scene/scene_parse.h"
+#include "core/sim/simulation.h"
+#include "core/model/wind.h"
 #include "kernels/df_rng.h"
 #include "kernels/df_types.h"
 
@@ -29,7 +29,7 @@
 #include <tuple>
 #include <vector>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 // Tolerances -----------------------------------------------------------------------
@@ -592,4 +592,4 @@ TEST(OpenMPDeterminism, NegativeThreadCountIsAnError)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

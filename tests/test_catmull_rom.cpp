@@ -1,5 +1,5 @@
 // Eq. 4.6 (Catmull-Rom with tension), eq. 4.7 (arc length), Algorithm 5.1.
-#include "core/catmull_rom.h"
+#include "core/model/catmull_rom.h"
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
@@ -8,7 +8,7 @@
 #include <numbers>
 #include <vector>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 void expect_near(const glm::vec3& a, const glm::vec3& b, float tol)
@@ -178,4 +178,4 @@ TEST(Resample, SurvivesCoincidentPoints)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

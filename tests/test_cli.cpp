@@ -2,8 +2,8 @@
 // the files simulate writes and their determinism. Each test runs the built
 // binary (DRAGONFIRE_CLI) in a fresh temporary folder.
 #include "backends/registry.h"
-#include "cli/output_layout.h"
-#include "core/stats_writer.h"
+#include "core/io/output_layout.h"
+#include "core/io/stats_writer.h"
 
 #include "tests/temp_dir.h"
 
@@ -158,7 +158,7 @@ fs::path write_scene(const TempDir& dir, const Json& scene, const std::string& n
 std::vector<Json> stats_lines(const fs::path& out)
 {
     std::vector<Json> lines;
-    for (const std::string& line : dragonfire::complete_stats_lines(read_text(out / "stats.jsonl"))) {
+    for (const std::string& line : dragonfire::core::complete_stats_lines(read_text(out / "stats.jsonl"))) {
         lines.push_back(Json::parse(line));
     }
     return lines;
@@ -176,7 +176,7 @@ std::string stats_without_timings(const fs::path& out)
 
 bool openmp_available()
 {
-    const std::vector<std::string> names = dragonfire::available_backends();
+    const std::vector<std::string> names = dragonfire::core::available_backends();
     return std::find(names.begin(), names.end(), "openmp") != names.end();
 }
 
@@ -184,7 +184,7 @@ bool openmp_available()
 
 TEST(CliOutputLayout, NumbersAreOneBasedAndPaddedToFourDigitsOrMore)
 {
-    const dragonfire::cli::OutputLayout layout("out");
+    const dragonfire::core::OutputLayout layout("out");
     EXPECT_EQ(layout.frame_image(1, ".png"), fs::path("out/frames/frame.0001.png"));
     EXPECT_EQ(layout.frame_image(48, ".exr"), fs::path("out/frames/frame.0048.exr"));
     EXPECT_EQ(layout.particle_file(7), fs::path("out/particles/particles.0007.ply"));
@@ -263,7 +263,7 @@ TEST(Cli, UnknownBackendNamesTheAvailableOnes)
                  "cuda"});
     EXPECT_NE(r.status, 0) << describe(r);
     EXPECT_NE(r.err.find("cuda"), std::string::npos) << describe(r);
-    for (const std::string& name : dragonfire::available_backends()) {
+    for (const std::string& name : dragonfire::core::available_backends()) {
         EXPECT_NE(r.err.find(name), std::string::npos) << name << "\n" << describe(r);
     }
     EXPECT_FALSE(fs::exists(dir / "out"));
@@ -294,7 +294,7 @@ TEST(Cli, DevicesListsTheCompiledInBackends)
 {
     const CliResult r = run_cli({"devices"});
     EXPECT_EQ(r.status, 0) << describe(r);
-    for (const std::string& name : dragonfire::available_backends()) {
+    for (const std::string& name : dragonfire::core::available_backends()) {
         EXPECT_NE(r.out.find(name), std::string::npos) << name << "\n" << describe(r);
     }
 }

@@ -119,7 +119,7 @@ std::size_t stats_frames(const fs::path& out) { return line_count(read_text(out 
 
 bool has_backend(const std::string& name)
 {
-    const std::vector<std::string> names = dragonfire::available_backends();
+    const std::vector<std::string> names = dragonfire::core::available_backends();
     return std::find(names.begin(), names.end(), name) != names.end();
 }
 
@@ -375,7 +375,7 @@ TEST(CliOptions, ThreadsAreBoundedBeforeOutIsTouched)
 {
     const TempDir dir;
     const std::string scene = write_scene(dir);
-    const int limit = dragonfire::max_threads();
+    const int limit = dragonfire::core::max_threads();
     EXPECT_GE(limit, 1);
     EXPECT_LE(limit, 1024);
     for (const std::string& threads : {std::string("70000"), std::string("2147483647"), std::string("99999999999"),
@@ -401,17 +401,17 @@ TEST(CliOptions, ThreadsAreBoundedBeforeOutIsTouched)
 #ifdef DRAGONFIRE_WITH_OPENMP
 TEST(OpenMPBackendLimits, ThreadCountsOutsideTheBoundAreABackendError)
 {
-    const int limit = dragonfire::openmp_max_threads();
-    EXPECT_EQ(limit, dragonfire::max_threads());
+    const int limit = dragonfire::core::openmp_max_threads();
+    EXPECT_EQ(limit, dragonfire::core::max_threads());
     for (int threads : {-1, limit + 1, 70000}) {
         try {
-            dragonfire::make_openmp_backend({threads, "", false});
+            dragonfire::core::make_openmp_backend({threads, "", false});
             ADD_FAILURE() << threads << " threads were accepted";
-        } catch (const dragonfire::BackendError& e) {
+        } catch (const dragonfire::core::BackendError& e) {
             EXPECT_NE(std::string(e.what()).find("up to " + std::to_string(limit)), std::string::npos) << e.what();
         }
     }
-    EXPECT_NO_THROW(dragonfire::make_openmp_backend({limit, "", false}));
+    EXPECT_NO_THROW(dragonfire::core::make_openmp_backend({limit, "", false}));
 }
 
 // Out of memory inside the OpenMP fire region ----------------------------------------
@@ -438,7 +438,7 @@ struct BigFire {
         s.radius = 0.05f;
         splines.push_back(s);
     }
-    dragonfire::FireRequest request() const { return {splines, tables, profiles}; }
+    dragonfire::core::FireRequest request() const { return {splines, tables, profiles}; }
 };
 
 std::size_t address_space_bytes()
@@ -457,14 +457,14 @@ std::size_t address_space_bytes()
 [[noreturn]] void fire_out_of_memory_in_region()
 {
     const BigFire fire(8u << 20);  // 8 Mi candidates: 160 MiB of staging, a similar output
-    auto backend = dragonfire::make_openmp_backend({2, "", false});
-    dragonfire::FireParticles first;
+    auto backend = dragonfire::core::make_openmp_backend({2, "", false});
+    dragonfire::core::FireParticles first;
     backend->generate_fire(fire.request(), first);
     if (first.size() < (1u << 20)) std::_Exit(5);  // too few accepted for the limit to bite
     const rlim_t limit = address_space_bytes() + (1u << 20);
     const rlimit rl{limit, RLIM_INFINITY};
     if (::setrlimit(RLIMIT_AS, &rl) != 0) std::_Exit(6);
-    dragonfire::FireParticles second;  // empty: must grow by about as much as `first` holds
+    dragonfire::core::FireParticles second;  // empty: must grow by about as much as `first` holds
     try {
         backend->generate_fire(fire.request(), second);
     } catch (const std::bad_alloc&) {
@@ -501,7 +501,7 @@ TEST(CliOptions, OutOfMemoryUnderUlimitFailsCleanlyOnEveryBackend)
     // within a few frames (or the memory budget refuses it up front).
     const std::string scene =
         write_scene(dir, R"({"emitters": [{}], "fire": {"particles_per_segment": 10000000}, "frames": 14})");
-    for (const std::string& backend : dragonfire::available_backends()) {
+    for (const std::string& backend : dragonfire::core::available_backends()) {
         const fs::path out = dir / ("out_" + backend);
         const CliRun r = run_program({"/bin/sh", "-c", "ulimit -v 1572864 && exec \"$0\" \"$@\"", DRAGONFIRE_CLI,
                                    "simulate", scene, "-o", out.string(), "--backend", backend, "--no-render", "-q"},
@@ -523,11 +523,11 @@ TEST(CliOptions, OutOfMemoryUnderUlimitFailsCleanlyOnEveryBackend)
 // OpenCL: every failure one line, naming the devices ---------------------------------------
 
 #ifdef DRAGONFIRE_WITH_OPENCL
-std::string opencl_error(const dragonfire::BackendOptions& options)
+std::string opencl_error(const dragonfire::core::BackendOptions& options)
 {
     try {
-        dragonfire::make_opencl_backend(options);
-    } catch (const dragonfire::BackendError& e) {
+        dragonfire::core::make_opencl_backend(options);
+    } catch (const dragonfire::core::BackendError& e) {
         return e.what();
     }
     return "";
@@ -549,9 +549,9 @@ TEST(OpenCLMessages, DeviceErrorsAreOneLineNamingTheDevices)
     }
     // With --backend auto a named device must start too; no silent CPU fallback.
     try {
-        dragonfire::make_backend("auto", {0, "no-such-device-xyz", false});
+        dragonfire::core::make_backend("auto", {0, "no-such-device-xyz", false});
         ADD_FAILURE() << "auto ran without the named device";
-    } catch (const dragonfire::BackendError& e) {
+    } catch (const dragonfire::core::BackendError& e) {
         EXPECT_NE(std::string(e.what()).find("no-such-device-xyz"), std::string::npos) << e.what();
     }
     const TempDir dir;
@@ -566,18 +566,18 @@ TEST(OpenCLMessages, DeviceErrorsAreOneLineNamingTheDevices)
 
 TEST(OpenCLMessages, KernelBuildLogIsOnTheErrorsLine)
 {
-    std::unique_ptr<dragonfire::Backend> backend;
+    std::unique_ptr<dragonfire::core::Backend> backend;
     try {
-        backend = dragonfire::make_opencl_backend({});
-    } catch (const dragonfire::BackendError& e) {
+        backend = dragonfire::core::make_opencl_backend({});
+    } catch (const dragonfire::core::BackendError& e) {
         GTEST_SKIP() << "no usable OpenCL device: " << e.what();
     }
     const std::string broken = "__kernel void broken(__global float* x)\n{\n    x[0] = first_undeclared;\n"
                                "    x[1] = second_undeclared;\n}\n";
     try {
-        dynamic_cast<dragonfire::OpenCLBackend&>(*backend).build_source("broken.cl", broken);
+        dynamic_cast<dragonfire::core::OpenCLBackend&>(*backend).build_source("broken.cl", broken);
         FAIL() << "a broken kernel built";
-    } catch (const dragonfire::BackendError& e) {
+    } catch (const dragonfire::core::BackendError& e) {
         const std::string message = e.what();
         EXPECT_EQ(message.find('\n'), std::string::npos) << message;
         EXPECT_NE(message.find("build log: "), std::string::npos) << message;

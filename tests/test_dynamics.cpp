@@ -1,6 +1,6 @@
 // Equation 4.1 for one point (kernels/df_integrate.h), with the buoyancy sign
 // fixed (hot points rise), cooling 4.2 and aging 4.3.
-#include "core/wind.h"
+#include "core/model/wind.h"
 #include "kernels/df_integrate.h"
 
 #include <gtest/gtest.h>
@@ -8,7 +8,7 @@
 #include <cmath>
 #include <vector>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 df_integrate_params quiet_params()
@@ -174,4 +174,4 @@ TEST(Dynamics, ZeroWeightsFreezePosition)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -1,7 +1,7 @@
 // Fire particles on the serial reference: rejection sampling against the
 // rotated profile and mapping into spline space (4.4 step 4, 4.7, Alg. 5.6).
 #include "backends/serial/serial_backend.h"
-#include "core/arc_table.h"
+#include "core/model/arc_table.h"
 #include "kernels/df_fire.h"
 #include "kernels/df_rng.h"
 
@@ -11,7 +11,7 @@
 #include <numbers>
 #include <vector>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 // A straight vertical spline from the origin, `length` long.
@@ -145,4 +145,4 @@ TEST(Fire, SeveralSplinesConcatenateInOrderAndZeroCandidatesGiveNothing)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -3,7 +3,7 @@
 // huge keys, files that are not regular or too large, many problems, and the
 // memory limit of the process rather than of the machine. Every case must end
 // in clear problems (exit 2 from the CLI), never a crash, a hang or exit 1.
-#include "core/scene_parse.h"
+#include "core/scene/scene_parse.h"
 
 #include "tests/temp_dir.h"
 
@@ -33,7 +33,7 @@
 
 extern char** environ;
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 namespace fs = std::filesystem;
@@ -770,4 +770,4 @@ TEST(HostileScene, EveryShippedSceneIsStillValid)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

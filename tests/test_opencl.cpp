@@ -1,13 +1,13 @@
 // OpenCL-specific behaviour: device listing and selection, transfer counting,
 // persistent buffers, and build logs in kernel build errors. Cross-backend
 // results are checked in test_backend_equivalence.cpp.
-#include "core/backend.h"
+#include "core/sim/backend.h"
 
 #ifdef DRAGONFIRE_WITH_OPENCL
 #include "backends/opencl/opencl_backend.h"
 #include "backends/serial/serial_backend.h"
-#include "core/camera.h"
-#include "core/scene.h"
+#include "core/render/camera.h"
+#include "core/model/scene.h"
 #include "kernels/df_types.h"
 
 #include <gtest/gtest.h>
@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 // The first device as `dragonfire devices` lists it, or the reason there is none.
@@ -309,6 +309,6 @@ TEST(OpenCL, RepeatedFireCallsDoNotGrowBuffers)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core
 
 #endif  // DRAGONFIRE_WITH_OPENCL

@@ -4,13 +4,13 @@
 // failure, frame numbers padded independently of the run's length,
 // byte-identical reruns, exit statuses on signals, out of memory and a full
 // disk.
-#include "cli/output_layout.h"
-#include "core/atomic_file.h"
-#include "core/fire_particles.h"
-#include "core/image.h"
-#include "core/image_io.h"
-#include "core/ply_writer.h"
-#include "core/stats_writer.h"
+#include "core/io/output_layout.h"
+#include "core/io/atomic_file.h"
+#include "core/model/fire_particles.h"
+#include "core/render/image.h"
+#include "core/io/image_io.h"
+#include "core/io/ply_writer.h"
+#include "core/io/stats_writer.h"
 
 #include "tests/temp_dir.h"
 
@@ -91,7 +91,7 @@ bool is_link(const fs::path& file) { return fs::is_symlink(fs::symlink_status(fi
 std::vector<Json> stats_lines(const fs::path& out)
 {
     std::vector<Json> lines;
-    for (const std::string& line : dragonfire::complete_stats_lines(read_text(out / "stats.jsonl"))) {
+    for (const std::string& line : dragonfire::core::complete_stats_lines(read_text(out / "stats.jsonl"))) {
         lines.push_back(Json::parse(line));
     }
     return lines;
@@ -219,7 +219,7 @@ bool wait_for_stats_lines(const fs::path& out, std::size_t lines, std::chrono::s
 {
     const auto deadline = std::chrono::steady_clock::now() + timeout;
     while (std::chrono::steady_clock::now() < deadline) {
-        if (dragonfire::complete_stats_lines(read_text(out / "stats.jsonl")).size() >= lines) return true;
+        if (dragonfire::core::complete_stats_lines(read_text(out / "stats.jsonl")).size() >= lines) return true;
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
     return false;
@@ -233,17 +233,17 @@ void wait_for_next_second()
     while (std::time(nullptr) == start) std::this_thread::sleep_for(std::chrono::milliseconds(10));
 }
 
-dragonfire::Image sample_image()
+dragonfire::core::Image sample_image()
 {
-    dragonfire::Image image;
+    dragonfire::core::Image image;
     image.resize(8, 4);
     for (std::size_t i = 0; i < image.rgba.size(); ++i) image.rgba[i] = static_cast<float>(i % 7) / 7.0f;
     return image;
 }
 
-dragonfire::FireParticles sample_particles(std::size_t n)
+dragonfire::core::FireParticles sample_particles(std::size_t n)
 {
-    dragonfire::FireParticles particles;
+    dragonfire::core::FireParticles particles;
     for (std::size_t i = 0; i < n; ++i) {
         const float v = static_cast<float>(i);
         particles.x.push_back(v);
@@ -263,13 +263,13 @@ TEST(OutputSafetyTemporaries, NamesAreUnpredictableRecognisableAndKeepTheExtensi
     const fs::path target = dir / "frame.0001.png";
     std::set<std::string> names;
     {
-        dragonfire::AtomicFile a(target);
-        dragonfire::AtomicFile b(target);
-        for (const dragonfire::AtomicFile* file : {&a, &b}) {
+        dragonfire::core::AtomicFile a(target);
+        dragonfire::core::AtomicFile b(target);
+        for (const dragonfire::core::AtomicFile* file : {&a, &b}) {
             const std::string name = file->temporary().filename().string();
             EXPECT_EQ(name.rfind(".frame.0001.tmp-", 0), 0u) << name;
             EXPECT_EQ(name.substr(name.size() - 4), ".png") << name;
-            EXPECT_TRUE(dragonfire::is_temporary_name(name)) << name;
+            EXPECT_TRUE(dragonfire::core::is_temporary_name(name)) << name;
             EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(file->temporary()))) << name;
             names.insert(name);
         }
@@ -282,12 +282,12 @@ TEST(OutputSafetyTemporaries, RecognisesOnlyOurTemporaryNames)
 {
     for (const char* ours : {".frame.0001.tmp-AbCdEfGhIj12.png", ".stats.tmp-000000000000.jsonl",
                              ".particles.0003.tmp4242_7.ply", ".stats.tmp1_0.jsonl"}) {
-        EXPECT_TRUE(dragonfire::is_temporary_name(ours)) << ours;
+        EXPECT_TRUE(dragonfire::core::is_temporary_name(ours)) << ours;
     }
     for (const char* other : {"frame.0001.png", ".hidden", "frame.0001.tmp-AbCdEfGhIj12.png",
                               ".frame.0001.tmp-short.png", ".frame.0001.tmp-AbCdEfGhIj1!.png", ".tmp-AbCdEfGhIj12",
                               ".frame.tmpx_1.png", "notes.txt"}) {
-        EXPECT_FALSE(dragonfire::is_temporary_name(other)) << other;
+        EXPECT_FALSE(dragonfire::core::is_temporary_name(other)) << other;
     }
 }
 
@@ -301,14 +301,14 @@ struct Writer {
 std::vector<Writer> writers()
 {
     return {
-        {"bytes", "stats.jsonl", [](const fs::path& f) { dragonfire::write_file_atomically(f, "line\n"); }},
-        {"png", "frame.0001.png", [](const fs::path& f) { dragonfire::write_png(sample_image(), f); }},
-        {"exr", "frame.0001.exr", [](const fs::path& f) { dragonfire::write_exr(sample_image(), f); }},
+        {"bytes", "stats.jsonl", [](const fs::path& f) { dragonfire::core::write_file_atomically(f, "line\n"); }},
+        {"png", "frame.0001.png", [](const fs::path& f) { dragonfire::core::write_png(sample_image(), f); }},
+        {"exr", "frame.0001.exr", [](const fs::path& f) { dragonfire::core::write_exr(sample_image(), f); }},
         {"ply", "particles.0001.ply",
-         [](const fs::path& f) { dragonfire::write_ply(sample_particles(10), 1, f); }},
+         [](const fs::path& f) { dragonfire::core::write_ply(sample_particles(10), 1, f); }},
         {"stats_log", "stats.jsonl",
          [](const fs::path& f) {
-             dragonfire::StatsLog log(f);
+             dragonfire::core::StatsLog log(f);
              log.append("{\"frame\":1}");
          }},
     };
@@ -356,16 +356,16 @@ TEST(OutputSafetyTemporaries, RegularFileAtATemporaryNameIsNeverOpened)
     // O_EXCL: even a name collision with an existing file cannot clobber it.
     const TempDir dir;
     const fs::path target = dir / "frame.0001.png";
-    dragonfire::write_png(sample_image(), target);
+    dragonfire::core::write_png(sample_image(), target);
     const std::string first = read_text(target);
     // Hard link the result under many plausible temporary names: none may change.
     for (int n = 0; n < 50; ++n) {
         fs::create_hard_link(target, dir / (".frame.0001.tmp" + std::to_string(::getpid()) + "_" + std::to_string(n) +
                                             ".png"));
     }
-    dragonfire::Image other = sample_image();
+    dragonfire::core::Image other = sample_image();
     std::fill(other.rgba.begin(), other.rgba.end(), 1.0f);
-    dragonfire::write_png(other, target);
+    dragonfire::core::write_png(other, target);
     EXPECT_NE(read_text(target), first);
     EXPECT_EQ(read_text(dir / (".frame.0001.tmp" + std::to_string(::getpid()) + "_0.png")), first);
 }
@@ -389,10 +389,10 @@ TEST(OutputSafetyTemporaries, StaleCleanupRemovesOnlyOurRegularTemporaryFiles)
     write_text(folder / "frame.0001.png", "x");
     write_text(folder / "notes.txt", "x");
 
-    EXPECT_EQ(dragonfire::remove_stale_temporaries(folder), 2u);
+    EXPECT_EQ(dragonfire::core::remove_stale_temporaries(folder), 2u);
     EXPECT_EQ(sorted_names(folder), kept);
     EXPECT_EQ(read_text(victim), "precious");
-    EXPECT_EQ(dragonfire::remove_stale_temporaries(dir / "missing"), 0u);
+    EXPECT_EQ(dragonfire::core::remove_stale_temporaries(dir / "missing"), 0u);
 }
 
 // Determinism of the encoders ---------------------------------------------------
@@ -400,9 +400,9 @@ TEST(OutputSafetyTemporaries, StaleCleanupRemovesOnlyOurRegularTemporaryFiles)
 TEST(OutputSafetyDeterminism, ExrCarriesNoTimeStampAndIsIdenticalAcrossSeconds)
 {
     const TempDir dir;
-    dragonfire::write_exr(sample_image(), dir / "a.exr");
+    dragonfire::core::write_exr(sample_image(), dir / "a.exr");
     wait_for_next_second();
-    dragonfire::write_exr(sample_image(), dir / "b.exr");
+    dragonfire::core::write_exr(sample_image(), dir / "b.exr");
     const std::string a = read_text(dir / "a.exr");
     EXPECT_EQ(a, read_text(dir / "b.exr")) << "identical images must give byte-identical EXRs";
     EXPECT_EQ(a.find("capDate"), std::string::npos);
@@ -410,7 +410,7 @@ TEST(OutputSafetyDeterminism, ExrCarriesNoTimeStampAndIsIdenticalAcrossSeconds)
     auto in = OIIO::ImageInput::open((dir / "a.exr").string());
     ASSERT_TRUE(in) << OIIO::geterror();
     EXPECT_EQ(in->spec().find_attribute("DateTime"), nullptr);
-    const dragonfire::Image image = sample_image();
+    const dragonfire::core::Image image = sample_image();
     std::vector<float> pixels(image.rgba.size());
     ASSERT_TRUE(in->read_image(0, 0, 0, 4, OIIO::TypeDesc::FLOAT, pixels.data())) << in->geterror();
     for (std::size_t i = 0; i < pixels.size(); ++i) EXPECT_NEAR(pixels[i], image.rgba[i], 1e-3f) << i;
@@ -419,9 +419,9 @@ TEST(OutputSafetyDeterminism, ExrCarriesNoTimeStampAndIsIdenticalAcrossSeconds)
 TEST(OutputSafetyDeterminism, PngIsIdenticalAcrossSeconds)
 {
     const TempDir dir;
-    dragonfire::write_png(sample_image(), dir / "a.png");
+    dragonfire::core::write_png(sample_image(), dir / "a.png");
     wait_for_next_second();
-    dragonfire::write_png(sample_image(), dir / "b.png");
+    dragonfire::core::write_png(sample_image(), dir / "b.png");
     EXPECT_EQ(read_text(dir / "a.png"), read_text(dir / "b.png"));
 }
 
@@ -432,7 +432,7 @@ TEST(OutputSafetyStats, LogStartsEmptyAndAppendsWholeLinesInPlace)
     const TempDir dir;
     const fs::path file = dir / "stats.jsonl";
     write_text(file, "{\"frame\":1,\"from\":\"an earlier, longer run\"}\n{\"frame\":2}\n");
-    dragonfire::StatsLog log(file);
+    dragonfire::core::StatsLog log(file);
     EXPECT_EQ(read_text(file), "") << "a run starts stats.jsonl afresh";
     struct stat before {};
     ASSERT_EQ(::stat(file.c_str(), &before), 0);
@@ -448,7 +448,7 @@ TEST(OutputSafetyStats, LogStartsEmptyAndAppendsWholeLinesInPlace)
 
 TEST(OutputSafetyStats, ATornLastLineCountsAsAbsent)
 {
-    using dragonfire::complete_stats_lines;
+    using dragonfire::core::complete_stats_lines;
     EXPECT_EQ(complete_stats_lines(""), std::vector<std::string>{});
     EXPECT_EQ(complete_stats_lines("{\"frame\":1}\n"), std::vector<std::string>{"{\"frame\":1}"});
     EXPECT_EQ(complete_stats_lines("{\"frame\":1}\n{\"frame\":2}\n{\"fra"),
@@ -676,13 +676,13 @@ void expect_consistent(const fs::path& out, std::size_t frames, bool particles)
     if (particles) {
         std::vector<std::string> expected;
         for (std::size_t i = 1; i <= frames; ++i) {
-            expected.push_back("particles." + dragonfire::cli::OutputLayout::padded(static_cast<int>(i)) + ".ply");
+            expected.push_back("particles." + dragonfire::core::OutputLayout::padded(static_cast<int>(i)) + ".ply");
         }
         EXPECT_EQ(sorted_names(out / "particles"), expected);
         for (std::size_t i = 0; i < frames; ++i) {
             const std::string ply = read_text(out / "particles" / expected[i]);
             const std::size_t count = stats[i]["fire_particles"].get<std::size_t>();
-            EXPECT_EQ(ply.size(), dragonfire::ply_header(count, static_cast<int>(i + 1)).size() + count * 20)
+            EXPECT_EQ(ply.size(), dragonfire::core::ply_header(count, static_cast<int>(i + 1)).size() + count * 20)
                 << expected[i] << " is complete";
         }
     }
@@ -712,10 +712,10 @@ TEST(OutputSafetyCli, FileSizeLimitOnAParticleFileEndsWithOneErrorLineAndConsist
     std::uintmax_t largest = 0;
     std::size_t stats_bytes = 0;
     int failing = 0;
-    const std::vector<std::string> lines = dragonfire::complete_stats_lines(read_text(free_run / "stats.jsonl"));
+    const std::vector<std::string> lines = dragonfire::core::complete_stats_lines(read_text(free_run / "stats.jsonl"));
     for (int k = 1; k <= 8 && failing == 0; ++k) {
         const std::uintmax_t size =
-            fs::file_size(free_run / "particles" / ("particles." + dragonfire::cli::OutputLayout::padded(k) + ".ply"));
+            fs::file_size(free_run / "particles" / ("particles." + dragonfire::core::OutputLayout::padded(k) + ".ply"));
         if (k >= 2 && size > std::max<std::uintmax_t>(largest, stats_bytes)) {
             failing = k;
         } else {
@@ -746,7 +746,7 @@ TEST(OutputSafetyCli, FileSizeLimitOnStatsLeavesOnlyCompleteLinesAndNoFilesOfThe
                             "serial", "--quiet"})
                   .status,
               0);
-    const std::vector<std::string> lines = dragonfire::complete_stats_lines(read_text(free_run / "stats.jsonl"));
+    const std::vector<std::string> lines = dragonfire::core::complete_stats_lines(read_text(free_run / "stats.jsonl"));
     ASSERT_EQ(lines.size(), 6u);
     // Room for three lines and part of the fourth: the fourth is torn by the
     // limit (timings_ms lengths vary by far less than half a line).

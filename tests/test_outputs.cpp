@@ -1,10 +1,10 @@
 // The output files' formats: PLY header and payload, stats.jsonl lines, and
 // the atomic writes behind both.
-#include "core/atomic_file.h"
-#include "core/fire_particles.h"
-#include "core/ply_writer.h"
-#include "core/simulation.h"
-#include "core/stats_writer.h"
+#include "core/io/atomic_file.h"
+#include "core/model/fire_particles.h"
+#include "core/io/ply_writer.h"
+#include "core/sim/simulation.h"
+#include "core/io/stats_writer.h"
 
 #include "tests/temp_dir.h"
 
@@ -25,7 +25,7 @@
 
 #include <unistd.h>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 namespace fs = std::filesystem;
@@ -312,4 +312,4 @@ TEST(AtomicFile, FailedWriteLeavesTargetUntouchedAndNoTemporaryFile)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -1,8 +1,8 @@
 // The first renderer: pinhole camera, fixed-point particle splatting, shading
 // switches, and PNG/EXR output through OpenImageIO.
 #include "backends/serial/serial_backend.h"
-#include "core/camera.h"
-#include "core/image_io.h"
+#include "core/render/camera.h"
+#include "core/io/image_io.h"
 #include "kernels/df_splat.h"
 
 #include <OpenImageIO/imageio.h>
@@ -23,7 +23,7 @@
 
 #include <unistd.h>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 namespace fs = std::filesystem;
@@ -592,4 +592,4 @@ TEST(RenderImageIo, MalformedImageIsRejectedWithItsSize)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -1,6 +1,6 @@
 // Scene parsing and validation: defaults, every key, and one or more tests for
 // each kind of problem, asserting the JSON path and the telling part of the message.
-#include "core/scene_parse.h"
+#include "core/scene/scene_parse.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -14,7 +14,7 @@
 #include <string>
 #include <unistd.h>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 std::string all_lines(const SceneParseResult& result)
@@ -773,4 +773,4 @@ TEST(SceneValidation, DocumentedDefaultsMatchTheCode)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

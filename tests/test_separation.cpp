@@ -1,14 +1,14 @@
 // Separation and flicker (3.6, 4.6): D(h), the breakaway frequency, the cut
 // height distribution, Box-Muller and splitting a spline.
-#include "core/catmull_rom.h"
-#include "core/separation.h"
+#include "core/model/catmull_rom.h"
+#include "core/model/separation.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 TEST(Separation, ProbabilityIsTheNormalCdf)
@@ -129,4 +129,4 @@ TEST(Separation, SplitOnAnExistingPointAddsNoZeroLengthPiece)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

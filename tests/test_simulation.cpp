@@ -1,8 +1,8 @@
 // The whole model on the serial reference: emission, growth, death, buoyancy,
 // source motion and separation statistics (thesis 3.4-3.6, 4.4).
 #include "backends/serial/serial_backend.h"
-#include "core/separation.h"
-#include "core/simulation.h"
+#include "core/model/separation.h"
+#include "core/sim/simulation.h"
 
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
@@ -10,7 +10,7 @@
 #include <cmath>
 #include <map>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 Scene one_emitter(int splines = 1, float radius = 0.1f)
@@ -307,4 +307,4 @@ TEST(Determinism, SameSeedSameOutputDifferentSeedDifferent)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

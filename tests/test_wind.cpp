@@ -1,5 +1,5 @@
 // Wind fields (thesis 4.5, eqs. 4.8-4.10, Algorithm 5.3).
-#include "core/wind.h"
+#include "core/model/wind.h"
 #include "kernels/df_integrate.h"
 
 #include <gtest/gtest.h>
@@ -9,7 +9,7 @@
 #include <numbers>
 #include <random>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 df_wind circular(WindType type, float strength, glm::vec3 origin, glm::vec3 axis, float core = 0.05f)
@@ -156,4 +156,4 @@ TEST(Wind, SinkNeverPullsThroughTheAxis)
 }
 
 }  // namespace
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -23,11 +23,9 @@ add_custom_command(
   COMMENT "Embedding OpenCL kernels"
   VERBATIM)
 
-add_library(dragonfire_opencl STATIC
-  opencl_backend.cpp
-  cl_api.cpp
-  cl_devices.cpp
-  ${_embedded})
-target_link_libraries(dragonfire_opencl PUBLIC dragonfire_core OpenCL::OpenCL)
+dragonfire_layer(backend_opencl
+  SOURCES opencl_backend.cpp cl_api.cpp cl_devices.cpp ${_embedded}
+  LAYERS sim
+  LIBRARIES OpenCL::OpenCL)
 # OpenCL 1.2 API only, so the same code runs on PoCL and on GPU drivers.
-target_compile_definitions(dragonfire_opencl PRIVATE CL_TARGET_OPENCL_VERSION=120)
+target_compile_definitions(dragonfire_backend_opencl PRIVATE CL_TARGET_OPENCL_VERSION=120)

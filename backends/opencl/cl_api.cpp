@@ -1,8 +1,8 @@
 #include "backends/opencl/cl_api.h"
 
-#include "core/backend.h"
+#include "core/sim/backend.h"
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 std::string cl_error_name(cl_int code)
 {
@@ -51,4 +51,4 @@ void cl_check(cl_int code, const char* what)
                        kOpenCLAlternatives + ")");
 }
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -10,7 +10,7 @@
 #include <string>
 #include <utility>
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 // "CL_OUT_OF_RESOURCES (-5)" and the like.
 std::string cl_error_name(cl_int code);
@@ -58,4 +58,4 @@ using ClProgram = ClHandle<cl_program, clReleaseProgram>;
 using ClKernel = ClHandle<cl_kernel, clReleaseKernel>;
 using ClMem = ClHandle<cl_mem, clReleaseMemObject>;
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

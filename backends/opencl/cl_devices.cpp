@@ -1,12 +1,12 @@
 #include "backends/opencl/cl_devices.h"
 
-#include "core/backend.h"
+#include "core/sim/backend.h"
 
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 // Up to the terminating NUL, without the padding some drivers put around
@@ -145,4 +145,4 @@ ClDeviceInfo cl_select_device(const std::vector<ClDeviceInfo>& devices, const st
          device_list(devices));
 }
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

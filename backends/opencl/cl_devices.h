@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 struct ClDeviceInfo {
     cl_platform_id platform = nullptr;
@@ -38,4 +38,4 @@ std::string cl_device_line(std::size_t index, const ClDeviceInfo& device);
 // BackendError listing the devices when there is none or nothing matches.
 ClDeviceInfo cl_select_device(const std::vector<ClDeviceInfo>& devices, const std::string& selector);
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -4,7 +4,7 @@
 
 #include <span>
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 struct EmbeddedKernel {
     const char* file;    // e.g. "fire.cl"
@@ -13,4 +13,4 @@ struct EmbeddedKernel {
 
 std::span<const EmbeddedKernel> embedded_kernels();
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

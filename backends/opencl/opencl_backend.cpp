@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 // Buffers ------------------------------------------------------------------
@@ -636,4 +636,4 @@ std::vector<std::string> opencl_describe_devices()
     return lines;
 }
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -3,14 +3,14 @@
 // PoCL on a CPU, or a GPU driver.
 #pragma once
 
-#include "core/backend.h"
+#include "core/sim/backend.h"
 
 #include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 // Starts the backend on the device options.device names (an index over all
 // devices of all platforms as `dragonfire devices` lists them, or a
@@ -43,4 +43,4 @@ public:
     virtual bool splat_by_tiles() const = 0;
 };
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

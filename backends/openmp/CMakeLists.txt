@@ -1,6 +1,5 @@
-# The OpenMP backend (linked into `dragonfire` by backends/CMakeLists.txt).
-add_library(dragonfire_openmp STATIC openmp_backend.cpp)
-target_link_libraries(dragonfire_openmp PUBLIC dragonfire_core OpenMP::OpenMP_CXX)
+# The OpenMP backend.
+dragonfire_layer(backend_openmp SOURCES openmp_backend.cpp LAYERS sim LIBRARIES OpenMP::OpenMP_CXX)
 # None of these flags changes a single result (no operation rounds
 # differently); they only let GCC vectorize the shared loop bodies:
 # -fno-math-errno drops the errno branch around sqrtf, -fno-trapping-math lets
@@ -11,6 +10,5 @@ target_link_libraries(dragonfire_openmp PUBLIC dragonfire_core OpenMP::OpenMP_CX
 # takes it.
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag(-fno-thread-jumps DRAGONFIRE_HAS_FNO_THREAD_JUMPS)
-target_compile_options(dragonfire_openmp PRIVATE -fno-math-errno -fno-trapping-math
+target_compile_options(dragonfire_backend_openmp PRIVATE -fno-math-errno -fno-trapping-math
                        $<$<BOOL:${DRAGONFIRE_HAS_FNO_THREAD_JUMPS}>:-fno-thread-jumps>)
-set_target_properties(dragonfire_openmp PROPERTIES POSITION_INDEPENDENT_CODE ON)

@@ -18,7 +18,7 @@
 
 #include <sched.h>
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 // Work below these sizes runs on the calling thread: waking a team costs a few
@@ -412,4 +412,4 @@ std::unique_ptr<Backend> make_openmp_backend(const BackendOptions& options)
     return std::make_unique<OpenMPBackend>(threads);
 }
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

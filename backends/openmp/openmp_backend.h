@@ -6,11 +6,11 @@
 // fixed point so per-thread images merge by exact integer addition.
 #pragma once
 
-#include "core/backend.h"
+#include "core/sim/backend.h"
 
 #include <memory>
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 // The most threads the backend takes: 4 x the hardware threads it may run on,
 // at most 1024. More only adds scheduling cost; tens of thousands crash inside
@@ -21,4 +21,4 @@ int openmp_max_threads();
 // openmp_max_threads() is a BackendError.
 std::unique_ptr<Backend> make_openmp_backend(const BackendOptions& options);
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

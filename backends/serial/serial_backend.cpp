@@ -3,7 +3,7 @@
 #include "kernels/df_fire.h"
 #include "kernels/df_integrate.h"
 
-namespace dragonfire {
+namespace dragonfire::core {
 namespace {
 
 class SerialBackend final : public Backend {
@@ -46,4 +46,4 @@ public:
 
 std::unique_ptr<Backend> make_serial_backend() { return std::make_unique<SerialBackend>(); }
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

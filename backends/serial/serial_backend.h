@@ -2,15 +2,15 @@
 // kernels/df_*.h. Every other backend is tested against it.
 #pragma once
 
-#include "core/backend.h"
+#include "core/sim/backend.h"
 
 #include <memory>
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 std::unique_ptr<Backend> make_serial_backend();
 
 // The reference splat, also used by tests of other backends' splatting.
 void splat_serial(const FireParticles& particles, const df_render_params& params, Image& image);
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

@@ -9,7 +9,7 @@
 #include <cstddef>
 #include <vector>
 
-namespace dragonfire {
+namespace dragonfire::core {
 
 void splat_serial(const FireParticles& particles, const df_render_params& params, Image& image)
 {
@@ -41,4 +41,4 @@ void splat_serial(const FireParticles& particles, const df_render_params& params
     }
 }
 
-}  // namespace dragonfire
+}  // namespace dragonfire::core

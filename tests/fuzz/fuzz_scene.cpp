@@ -4,7 +4,7 @@
 // is one printable line of valid UTF-8 (the CLI prints them one per line to a
 // terminal), bounded in length, so no input can forge output lines or garble
 // a terminal.
-#include "core/scene_parse.h"
+#include "core/scene/scene_parse.h"
 
 #include <algorithm>
 #include <cstddef>
@@ -72,17 +72,17 @@ const char* unprintable(std::string_view line)
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size)
 {
     const std::string_view text(reinterpret_cast<const char*>(data), size);
-    const dragonfire::SceneParseResult result = dragonfire::parse_scene_text(text);
+    const dragonfire::core::SceneParseResult result = dragonfire::core::parse_scene_text(text);
     if (result.scene.has_value() == !result.problems.empty())
         fail("a scene must come back exactly when there is no problem", "");
-    for (const dragonfire::SceneProblem& problem : result.problems) {
+    for (const dragonfire::core::SceneProblem& problem : result.problems) {
         const std::string line = problem.line();
         if (const char* why = unprintable(line)) fail(why, line);
-        // core/scene_parse.h: every message ends with "(expected ...)".
+        // core/scene/scene_parse.h: every message ends with "(expected ...)".
         if (problem.message.find("(expected ") == std::string::npos || !problem.message.ends_with(')'))
             fail("a problem does not say what was expected", line);
     }
     // A valid scene must also survive what simulate does first with it.
-    if (result.scene) (void)dragonfire::estimate_frame_bytes(*result.scene);
+    if (result.scene) (void)dragonfire::core::estimate_frame_bytes(*result.scene);
     return 0;
 }

@@ -1,0 +1,266 @@
+#include "core/io/image_io.h"
+
+#include "core/io/atomic_file.h"
+
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace dragonfire::core {
+namespace {
+
+void check_image(const Image& image, const std::filesystem::path& file)
+{
+    const std::size_t expected = static_cast<std::size_t>(std::max(image.width, 0)) *
+                                 static_cast<std::size_t>(std::max(image.height, 0)) * 4;
+    if (image.width <= 0 || image.height <= 0 || image.rgba.size() != expected) {
+        throw std::invalid_argument("cannot write " + file.string() + ": image is " + std::to_string(image.width) +
+                                    "x" + std::to_string(image.height) + " with " +
+                                    std::to_string(image.rgba.size()) +
+                                    " floats (expected a positive size and width*height*4 floats)");
+    }
+}
+
+// Linear [0, 1] -> sRGB-encoded [0, 1] (IEC 61966-2-1).
+float srgb_encode(float linear)
+{
+    return linear <= 0.0031308f ? 12.92f * linear : 1.055f * std::pow(linear, 1.0f / 2.4f) - 0.055f;
+}
+
+std::uint8_t to_byte(float unit) { return static_cast<std::uint8_t>(std::lround(std::clamp(unit, 0.0f, 1.0f) * 255.0f)); }
+
+constexpr float kHalfMax = 65504.0f;  // largest finite half
+
+// NaN/Inf never reach a file; negative light does not exist here.
+float sanitize(float v) { return std::isfinite(v) ? std::max(v, 0.0f) : 0.0f; }
+
+// OpenImageIO's messages may span lines; ours are one line each.
+std::string one_line(std::string message)
+{
+    for (char& c : message) {
+        if (c == '\n' || c == '\r') c = ' ';
+    }
+    while (!message.empty() && message.back() == ' ') message.pop_back();
+    return message;
+}
+
+[[noreturn]] void fail(const char* format, const std::filesystem::path& target, const std::string& what,
+                       const std::string& message = {})
+{
+    throw std::runtime_error("cannot write " + std::string(format) + " " + target.string() + ": " + what +
+                             (message.empty() ? std::string() : ": " + one_line(message)));
+}
+
+// The writer for target's extension, which must be the expected format.
+std::unique_ptr<OIIO::ImageOutput> writer_for(const std::filesystem::path& target, const char* format,
+                                              const char* oiio_format)
+{
+    const std::string extension = target.extension().string();
+    std::unique_ptr<OIIO::ImageOutput> out =
+        extension.size() > 1 ? OIIO::ImageOutput::create(extension.substr(1)) : nullptr;
+    if (!out) fail(format, target, "no OpenImageIO writer for the name's extension", OIIO::geterror());
+    if (std::string(out->format_name()) != oiio_format) {
+        fail(format, target, "the name's extension is not that of a " + std::string(format) + " file");
+    }
+    // Encoding into memory keeps OpenImageIO from opening any path itself.
+    if (!out->supports("ioproxy")) fail(format, target, "the OpenImageIO writer cannot encode into memory");
+    return out;
+}
+
+// Encodes pixels (already in the file's channel type) into memory through an
+// OpenImageIO IOProxy; any failure throws with OIIO's message and the target.
+std::vector<unsigned char> encode(const std::filesystem::path& target, const char* format, const char* oiio_format,
+                                  OIIO::ImageSpec spec, OIIO::TypeDesc pixel_type, const void* pixels)
+{
+    std::unique_ptr<OIIO::ImageOutput> out = writer_for(target, format, oiio_format);
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput memory(bytes);
+    OIIO::Filesystem::IOProxy* proxy = &memory;
+    spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
+    // The name only labels OIIO's messages: with an IOProxy nothing is opened.
+    if (!out->open(target.string(), spec)) fail(format, target, "open failed", out->geterror());
+    if (!out->write_image(pixel_type, pixels)) {
+        const std::string message = out->geterror();
+        out->close();
+        fail(format, target, "write failed", message);
+    }
+    if (!out->close()) fail(format, target, "close failed", out->geterror());
+    return bytes;
+}
+
+std::uint32_t read_u32(const std::vector<unsigned char>& b, std::size_t at)
+{
+    return std::uint32_t(b[at]) | std::uint32_t(b[at + 1]) << 8 | std::uint32_t(b[at + 2]) << 16 |
+           std::uint32_t(b[at + 3]) << 24;
+}
+
+std::uint64_t read_u64(const std::vector<unsigned char>& b, std::size_t at)
+{
+    return std::uint64_t(read_u32(b, at)) | std::uint64_t(read_u32(b, at + 4)) << 32;
+}
+
+void write_u64(std::vector<unsigned char>& b, std::size_t at, std::uint64_t value)
+{
+    for (int i = 0; i < 8; ++i) b[at + i] = static_cast<unsigned char>(value >> (8 * i));
+}
+
+// Where a NUL-terminated string starting at `at` ends (its NUL), or throws.
+std::size_t string_end(const std::vector<unsigned char>& b, std::size_t at)
+{
+    const auto nul = std::find(b.begin() + static_cast<std::ptrdiff_t>(std::min(at, b.size())), b.end(), 0);
+    if (nul == b.end()) throw std::runtime_error("OpenEXR header ends inside a name");
+    return static_cast<std::size_t>(nul - b.begin());
+}
+
+// OpenImageIO stamps every EXR with the wall-clock time (DateTime, stored as
+// capDate) and has no switch to leave it out, so identical runs would differ
+// by it. It is cut out of the encoded header here; the offsets in the table
+// that follows move back by the bytes removed. Returns whether it was there.
+bool remove_exr_attribute(std::vector<unsigned char>& exr, std::string_view name)
+{
+    // OpenEXR file layout: magic, version (flags in its upper bits), then
+    // attributes "name\0type\0<int32 size><value>" up to an empty name, then
+    // (single-part scanline files) a table of absolute uint64 chunk offsets.
+    constexpr std::uint32_t tiled = 0x200, deep = 0x800, multipart = 0x1000;
+    if (exr.size() < 8 || read_u32(exr, 0) != 20000630u) throw std::runtime_error("not an OpenEXR file");
+    if ((read_u32(exr, 4) & (tiled | deep | multipart)) != 0) {
+        throw std::runtime_error("only single-part scanline OpenEXR headers can be edited");
+    }
+    std::size_t at = 8, remove_begin = 0, remove_end = 0;
+    while (true) {
+        const std::size_t name_end = string_end(exr, at);
+        if (name_end == at) break;  // the empty name ends the header
+        const std::size_t type_end = string_end(exr, name_end + 1);
+        if (type_end + 5 > exr.size()) throw std::runtime_error("OpenEXR attribute size missing");
+        const std::size_t value_end = type_end + 5 + read_u32(exr, type_end + 1);
+        if (value_end > exr.size()) throw std::runtime_error("OpenEXR attribute runs past the file");
+        if (std::string_view(reinterpret_cast<const char*>(exr.data()) + at, name_end - at) == name) {
+            remove_begin = at;
+            remove_end = value_end;
+        }
+        at = value_end;
+    }
+    if (remove_end == 0) return false;
+
+    // The first chunk starts right after the table, which gives its length.
+    const std::size_t table = at + 1;
+    if (table + 8 > exr.size()) throw std::runtime_error("OpenEXR offset table missing");
+    const std::uint64_t first = read_u64(exr, table);
+    if (first <= table || first > exr.size() || (first - table) % 8 != 0) {
+        throw std::runtime_error("OpenEXR offset table not understood");
+    }
+    const std::uint64_t removed = remove_end - remove_begin;
+    for (std::size_t entry = table; entry < first; entry += 8) {
+        const std::uint64_t offset = read_u64(exr, entry);
+        if (offset < first || offset >= exr.size()) throw std::runtime_error("OpenEXR chunk offset out of range");
+        write_u64(exr, entry, offset - removed);
+    }
+    exr.erase(exr.begin() + static_cast<std::ptrdiff_t>(remove_begin),
+              exr.begin() + static_cast<std::ptrdiff_t>(remove_end));
+    return true;
+}
+
+// The image is premultiplied emission, where colour may exceed alpha (a glow
+// adds light without covering the background). Straight alpha cannot hold
+// that, so the PNG's alpha is max(a, r, g, b): colour / alpha' then stays
+// within [0, 1], and the PNG composited "over" black gives back the linear
+// image exactly (up to 8-bit rounding).
+std::vector<std::uint8_t> png_pixels(const Image& image, const std::optional<glm::vec3>& background)
+{
+    const std::size_t pixels = static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height);
+    std::vector<std::uint8_t> bytes(pixels * 4);
+    std::uint8_t empty[4] = {0, 0, 0, 0};
+    if (background) {
+        empty[0] = to_byte(srgb_encode(std::min(sanitize(background->x), 1.0f)));
+        empty[1] = to_byte(srgb_encode(std::min(sanitize(background->y), 1.0f)));
+        empty[2] = to_byte(srgb_encode(std::min(sanitize(background->z), 1.0f)));
+        empty[3] = 255;
+    }
+    for (std::size_t i = 0; i < pixels; ++i) {
+        const float* px = image.rgba.data() + i * 4;
+        const float r = std::min(sanitize(px[0]), 1.0f);
+        const float g = std::min(sanitize(px[1]), 1.0f);
+        const float b = std::min(sanitize(px[2]), 1.0f);
+        const float a = std::max({std::min(sanitize(px[3]), 1.0f), r, g, b});
+        std::uint8_t* out = bytes.data() + i * 4;
+        if (background && px[3] <= 0.0f && r <= 0.0f && g <= 0.0f && b <= 0.0f) {
+            std::copy(empty, empty + 4, out);  // most of a frame: no fire
+        } else if (background) {
+            // Premultiplied "over": the background shows through 1 - coverage.
+            const float cover = std::min(sanitize(px[3]), 1.0f);
+            out[0] = to_byte(srgb_encode(std::min(r + background->x * (1.0f - cover), 1.0f)));
+            out[1] = to_byte(srgb_encode(std::min(g + background->y * (1.0f - cover), 1.0f)));
+            out[2] = to_byte(srgb_encode(std::min(b + background->z * (1.0f - cover), 1.0f)));
+            out[3] = 255;
+        } else if (a > 0.0f) {
+            out[0] = to_byte(srgb_encode(r / a));
+            out[1] = to_byte(srgb_encode(g / a));
+            out[2] = to_byte(srgb_encode(b / a));
+            out[3] = to_byte(a);
+        } else {
+            out[0] = out[1] = out[2] = out[3] = 0;
+        }
+    }
+    return bytes;
+}
+
+}  // namespace
+
+void write_png(const Image& image, AtomicFile& file, const std::optional<glm::vec3>& background)
+{
+    check_image(image, file.target());
+    const std::vector<std::uint8_t> pixels = png_pixels(image, background);
+    OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::UINT8);
+    spec.attribute("oiio:ColorSpace", "sRGB");
+    // zlib level 1: frames of a flame on black compress almost as well as at
+    // the default 6, several times faster (the write dominated each frame).
+    spec.attribute("png:compressionLevel", 1);
+    // The bytes are already straight alpha: OIIO must not unpremultiply again.
+    spec.attribute("oiio:UnassociatedAlpha", 1);
+    const std::vector<unsigned char> png =
+        encode(file.target(), "PNG", "png", spec, OIIO::TypeDesc::UINT8, pixels.data());
+    file.write(png.data(), png.size());
+}
+
+void write_exr(const Image& image, AtomicFile& file)
+{
+    check_image(image, file.target());
+    // The tone-mapped image as is, premultiplied as compositors expect;
+    // clamped to half's range so nothing becomes Inf in the file.
+    std::vector<float> data(image.rgba.size());
+    std::transform(image.rgba.begin(), image.rgba.end(), data.begin(),
+                   [](float v) { return std::min(sanitize(v), kHalfMax); });
+    OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
+    spec.attribute("oiio:ColorSpace", "Linear");
+    spec.attribute("compression", "zip");
+    std::vector<unsigned char> exr = encode(file.target(), "EXR", "openexr", spec, OIIO::TypeDesc::FLOAT, data.data());
+    try {
+        remove_exr_attribute(exr, "capDate");
+    } catch (const std::runtime_error& error) {
+        fail("EXR", file.target(), "cannot remove OpenImageIO's time stamp", error.what());
+    }
+    file.write(exr.data(), exr.size());
+}
+
+void write_png(const Image& image, const std::filesystem::path& file, const std::optional<glm::vec3>& background)
+{
+    check_image(image, file);
+    write_atomically(file, [&](AtomicFile& out) { write_png(image, out, background); });
+}
+
+void write_exr(const Image& image, const std::filesystem::path& file)
+{
+    check_image(image, file);
+    write_atomically(file, [&](AtomicFile& out) { write_exr(image, out); });
+}
+
+}  // namespace dragonfire::core

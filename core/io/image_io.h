@@ -1,0 +1,32 @@
+// Image files through OpenImageIO. Each is encoded into memory (an OIIO
+// IOProxy, so OpenImageIO never opens a path itself) and written through an
+// AtomicFile: whole or not at all, never through a planted symlink. The bytes
+// depend only on the image: no time stamp or host name is stored.
+#pragma once
+
+#include "core/render/image.h"
+
+#include <glm/vec3.hpp>
+
+#include <filesystem>
+#include <optional>
+
+namespace dragonfire::core {
+
+class AtomicFile;
+
+// 8-bit sRGB PNG. Without a background: straight (unpremultiplied) alpha,
+// transparent where there is no fire. With one: opaque, the fire composited
+// over that linear colour.
+void write_png(const Image& image, const std::filesystem::path& file,
+               const std::optional<glm::vec3>& background = std::nullopt);
+// Half-float RGBA OpenEXR of the tone-mapped image (values in [0, 1], no
+// transfer curve), premultiplied alpha as compositors expect.
+void write_exr(const Image& image, const std::filesystem::path& file);
+
+// The same into a file not yet committed, so a frame can stage all its files
+// before renaming any. The target's extension must be the format's.
+void write_png(const Image& image, AtomicFile& file, const std::optional<glm::vec3>& background = std::nullopt);
+void write_exr(const Image& image, AtomicFile& file);
+
+}  // namespace dragonfire::core

@@ -1,0 +1,6 @@
+# The structural flame model (thesis chapters 3-4): the scene's parameters,
+# animated values, splines, Catmull-Rom curves, arc tables, wind fields and
+# separation. No I/O, no threads, no JSON.
+dragonfire_layer(model
+  SOURCES arc_table.cpp catmull_rom.cpp separation.cpp wind.cpp
+  LAYERS util)

@@ -1,0 +1,86 @@
+// Catmull-Rom splines with tension (thesis eq. 4.6), their arc length (eq. 4.7)
+// and the even re-spacing of control points (Algorithm 5.1).
+#pragma once
+
+#include "core/model/spline.h"
+
+#include <glm/vec3.hpp>
+
+#include <span>
+#include <vector>
+
+namespace dragonfire::core {
+
+// Eq. 4.6: the point at parameter t in [0, 1] on the piece from p1 to p2; p0 and
+// p3 only shape the tangents. tension 0.5 is the classic Catmull-Rom.
+glm::vec3 catmull_rom(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2, const glm::vec3& p3,
+                      float tension, float t);
+
+// The four points of piece i (from points[i] to points[i+1]) of a polyline
+// treated as one curve; the missing neighbours at the ends are reflections
+// (2 p0 - p1), so the curve still passes through its first and last point.
+struct CurvePiece {
+    glm::vec3 p0, p1, p2, p3;
+};
+CurvePiece curve_piece(std::span<const glm::vec3> points, std::size_t i);
+
+// Eq. 4.7 over one piece with `samples` evenly spaced parameter values.
+float piece_length(const CurvePiece& piece, float tension, int samples);
+
+// Dense samples along a polyline's curve, pieces [first, last) (default: all):
+// `samples` per piece, with the cumulative arc length at each sample (from
+// points[first]) and the piece index + parameter it came from.
+struct CurveSamples {
+    std::vector<glm::vec3> position;
+    std::vector<float> arc_length;  // back() is the curve length
+    std::vector<float> piece_param; // piece index + t, so attributes can be interpolated
+    void clear()
+    {
+        position.clear();
+        arc_length.clear();
+        piece_param.clear();
+    }
+};
+void sample_curve(std::span<const glm::vec3> points, float tension, int samples, CurveSamples& out,
+                  std::size_t first = 0, std::size_t last = static_cast<std::size_t>(-1));
+
+// Locates arc length s on the samples: index i of the sample at or before s and
+// the fraction towards sample i + 1.
+struct CurveLocation {
+    std::size_t index;
+    float fraction;
+};
+CurveLocation locate_arc_length(const CurveSamples& samples, float s);
+
+// The point at arc length s of sampled curve, and where it lies between the
+// polyline's points: piece (clamped to last_piece) and the fraction within it.
+struct ArcPoint {
+    glm::vec3 position;
+    std::size_t piece;
+    float fraction;
+};
+ArcPoint arc_point(const CurveSamples& samples, float s, std::size_t last_piece);
+
+// Temperature, age and inherited velocity at fraction f from a to b, into out
+// (its position, end-point flag and id are left alone).
+void interpolate_attributes(const SplinePoint& a, const SplinePoint& b, float f, SplinePoint& out);
+
+// The positions of a spline's points, in order.
+void spline_positions(const Spline& spline, std::vector<glm::vec3>& positions);
+
+// Algorithm 5.1 on every segment of a spline: control points are moved to
+// evenly spaced arc lengths of the segment's curve; end points stay. Their
+// temperature, age and velocity are interpolated at the new places. Two
+// passes, so the spacing is even along the resulting curve too.
+// scratch is reused between calls to avoid allocation.
+struct ResampleScratch {
+    std::vector<glm::vec3> positions;
+    std::vector<SplinePoint> old_points;
+    CurveSamples samples;
+};
+void resample_spline(Spline& spline, float tension, int samples, ResampleScratch& scratch);
+
+// Total arc length of a spline's curve.
+float spline_length(const Spline& spline, float tension, int samples, ResampleScratch& scratch);
+
+}  // namespace dragonfire::core

@@ -1,0 +1,112 @@
+// The scene: every parameter of the model with its default. The JSON names,
+// units and valid ranges are documented in docs/scene-format.md; scene_parse.h
+// turns a file into this struct and reports every problem it finds.
+#pragma once
+
+#include "core/model/animated.h"
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace dragonfire::core {
+
+// Equation 4.1 and amortization (tables 5.1 and 5.2).
+struct DynamicsSettings {
+    AnimatedFloat wind_weight{1.0f};        // alpha
+    AnimatedFloat diffusion_weight{1.0f};   // beta
+    AnimatedFloat source_weight{1.0f};      // gamma
+    AnimatedFloat buoyancy_weight{1.0f};    // delta
+    AnimatedFloat thermal_expansion{3.4e-3f};  // beta_t, 1/K
+    AnimatedFloat ambient_temperature{300.0f}; // T0, K
+    AnimatedFloat gravity{9.81f};           // |g|, m/s^2 (acts along -Y; buoyancy along +Y)
+    AnimatedFloat diffusion{1.0e-5f};       // Brownian amplitude, m/(s^0.5 K)
+    AnimatedFloat start_temperature{1500.0f};  // K
+    AnimatedFloat start_age{0.1f};          // s
+    AnimatedFloat cooling{1000.0f};          // c, K/s
+    AnimatedFloat aging{1.0f};              // a, s/s
+    AnimatedFloat max_age{0.5f};            // t_max, s
+};
+
+// Base splines (section 4.3, table 5.2).
+struct SplineSettings {
+    int growth = 1;           // frame steps between new segments
+    int control_points = 3;   // CP_count: control points per new segment
+    AnimatedFloat tension{0.5f};  // tau of eq. 4.6
+    int sampling = 100;       // S_sampling: samples per curve piece for eq. 4.7
+};
+
+// Separation and flicker (sections 3.6, 4.6).
+struct SeparationSettings {
+    bool enabled = true;
+    AnimatedFloat persistent_height{0.25f};    // H_p, m
+    AnimatedFloat intermittent_height{0.55f};  // H_i, m
+    AnimatedFloat max_height{0.9f};            // H_max, m
+    AnimatedFloat plume_lifetime{0.25f};       // A, s
+    std::optional<AnimatedFloat> frequency;    // Hz; unset: 0.5 sqrt(g / 2r) per emitter
+};
+
+// Fire particles (sections 3.7, 4.7).
+struct FireSettings {
+    int particles_per_segment = 2000;   // candidates tested per segment (fire density)
+    std::vector<float> profile{0.55f, 0.8f, 0.9f, 0.85f, 0.75f, 0.6f, 0.45f, 0.3f, 0.15f, 0.0f};
+    AnimatedFloat radius_scale{1.0f};   // the profile's unit radius, as a multiple of the emitter radius
+};
+
+struct EmitterSettings {
+    std::string name;                   // optional label, for messages and stats
+    AnimatedVec3 position{glm::vec3(0.0f)};   // O, m
+    std::optional<AnimatedVec3> velocity;     // v, m/s; unset: derived from the position keyframes
+    int splines = 1;                    // n: base splines emitted
+    AnimatedFloat radius{0.05f};        // r, m
+};
+
+enum class WindType { uniform, source, sink, vortex };
+
+struct WindSettings {
+    WindType type = WindType::uniform;
+    AnimatedFloat strength{1.0f};       // m/s (uniform) or m^2/s (circular)
+    AnimatedVec3 direction{glm::vec3(1.0f, 0.0f, 0.0f)};  // uniform only; normalized
+    AnimatedVec3 origin{glm::vec3(0.0f)};                 // circular only
+    AnimatedVec3 axis{glm::vec3(0.0f, 1.0f, 0.0f)};       // circular only; normalized
+    AnimatedFloat core_radius{0.05f};   // m, circular only: bounds the 1/r law near the axis
+};
+
+struct CameraSettings {
+    AnimatedVec3 position{glm::vec3(0.0f, 0.45f, 2.2f)};
+    AnimatedVec3 look_at{glm::vec3(0.0f, 0.4f, 0.0f)};
+    AnimatedVec3 up{glm::vec3(0.0f, 1.0f, 0.0f)};
+    AnimatedFloat fov{40.0f};           // vertical field of view, degrees
+};
+
+struct RenderSettings {
+    int width = 640;
+    int height = 480;
+    CameraSettings camera;
+    AnimatedFloat particle_size{0.012f};  // billboard diameter, m
+    AnimatedFloat exposure{1.0f};
+    std::optional<glm::vec3> background;  // unset: transparent PNG; set: opaque PNG, fire over this colour
+    bool darkening = true;              // sh_dark: colder particles render darker
+    bool alpha_by_age = true;           // sh_alpha: older particles more transparent
+    bool png = true;
+    bool exr = false;
+};
+
+struct Scene {
+    std::uint32_t seed = 1;
+    int frames = 48;
+    double fps = 24.0;
+    int substeps = 2;                   // Euler substeps per frame; dt = 1 / (fps * substeps)
+    DynamicsSettings dynamics;
+    SplineSettings spline;
+    SeparationSettings separation;
+    FireSettings fire;
+    std::vector<EmitterSettings> emitters;
+    std::vector<WindSettings> wind;
+    RenderSettings render;
+};
+
+}  // namespace dragonfire::core

@@ -1,0 +1,83 @@
+// The Backend interface: the bulk arithmetic of a step over flat arrays. The
+// core owns topology and hands backends plain views, so every backend is
+// checkable against the serial reference operation by operation.
+#pragma once
+
+#include "core/model/fire_particles.h"
+#include "core/render/image.h"
+#include "kernels/df_render.h"
+#include "kernels/df_types.h"
+
+#include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace dragonfire::core {
+
+// Spline points, struct of arrays: positions, temperature and age are updated
+// in place; the inherited source velocity and the ids that key the random
+// numbers are read only.
+struct PointArrays {
+    float* x = nullptr;
+    float* y = nullptr;
+    float* z = nullptr;
+    float* temperature = nullptr;
+    float* age = nullptr;
+    const float* vx = nullptr;
+    const float* vy = nullptr;
+    const float* vz = nullptr;
+    const std::uint32_t* spline_id = nullptr;
+    const std::uint32_t* point_id = nullptr;
+    std::size_t count = 0;
+};
+
+// Fire-particle work of one frame: per spline its table and candidate count.
+struct FireRequest {
+    std::span<const df_fire_spline> splines;
+    std::span<const float> tables;    // DF_TABLE_SIZE * DF_TABLE_STRIDE floats per spline
+    std::span<const float> profiles;  // all emitters' profiles, back to back
+};
+
+// Thrown for every backend failure a user can act on (no device, a kernel that
+// does not build, an allocation that failed); the message says what to do.
+struct BackendError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+class Backend {
+public:
+    virtual ~Backend() = default;
+
+    virtual std::string name() const = 0;
+    // One line for `dragonfire devices` and --verbose: threads, device, ...
+    virtual std::string description() const = 0;
+
+    // Advances every point through params.substeps Euler substeps of eq. 4.1.
+    virtual void integrate(const PointArrays& points, const df_integrate_params& params,
+                           std::span<const df_wind> winds) = 0;
+
+    // Rejection-samples every spline's candidates and maps the accepted ones
+    // into spline space. Output order is fixed: spline by spline, candidate
+    // by candidate, exactly as the serial reference writes them.
+    virtual void generate_fire(const FireRequest& request, FireParticles& out) = 0;
+
+    // Splats particles as soft billboards into image (resized to the camera's
+    // resolution, cleared to transparent black first).
+    virtual void splat(const FireParticles& particles, const df_render_params& params, Image& image) = 0;
+
+    // Host<->device bytes moved since the last call (0 for host backends).
+    virtual std::uint64_t take_transfer_bytes() { return 0; }
+};
+
+// Backend selection options; each backend reads what applies to it.
+struct BackendOptions {
+    int threads = 0;             // 0: all hardware threads (OpenMP)
+    std::string device;          // OpenCL: index or name substring; empty: first GPU, else first device
+    bool relaxed_math = false;   // OpenCL: opt in to -cl-fast-relaxed-math (breaks equivalence with serial)
+};
+
+}  // namespace dragonfire::core

@@ -1,0 +1,94 @@
+// Orchestration of one frame step (docs/model.md "One frame step"):
+// integrate (backend), emit, resample, separate and retire, fire particles
+// (backend). Rendering is a separate call so --no-render skips it.
+#pragma once
+
+#include "core/sim/backend.h"
+#include "core/model/catmull_rom.h"
+#include "core/model/fire_particles.h"
+#include "core/render/image.h"
+#include "core/model/scene.h"
+#include "core/model/spline.h"
+
+#include <glm/vec3.hpp>
+
+#include <cstdint>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace dragonfire::core {
+
+struct FrameStats {
+    int frame = 0;             // 0-based index of the frame just simulated
+    double time = 0.0;         // s, at the end of the frame
+    int attached_splines = 0;
+    int separated_splines = 0;
+    int segments = 0;
+    int control_points = 0;
+    std::size_t fire_particles = 0;
+    int separations = 0;       // breakaways during this frame
+    double flame_length = 0.0; // longest attached spline's arc length, m
+    glm::vec3 fire_centroid{0.0f};
+    glm::vec3 fire_bbox_min{0.0f};
+    glm::vec3 fire_bbox_max{0.0f};
+    std::vector<std::pair<std::string, double>> timings_ms;  // phase -> ms, in phase order
+    std::uint64_t transfer_bytes = 0;  // host<->device bytes this frame
+};
+
+class Simulation {
+public:
+    // The scene must have passed validation. The backend outlives the simulation.
+    Simulation(const Scene& scene, Backend& backend);
+
+    // Simulates the next frame.
+    void step();
+    // Renders the current fire particles (render timing is added to stats()).
+    void render(Image& image);
+
+    int frames_done() const { return frames_done_; }
+    double time() const;
+    const Scene& scene() const { return scene_; }
+    const FireParticles& fire() const { return fire_; }
+    const FrameStats& stats() const { return stats_; }
+    const std::vector<Spline>& splines() const { return splines_; }
+
+private:
+    double frame_dt() const;
+    glm::vec3 emitter_velocity(const EmitterSettings& emitter, double t) const;
+    void emit(double t);
+    void integrate(double t);
+    void resample(double t);
+    void separate_and_retire(double t);
+    void generate_fire(double t);
+    void collect_stats(double t);
+
+    Scene scene_;
+    Backend& backend_;
+    int frames_done_ = 0;
+    std::uint32_t next_spline_id_ = 0;
+    // Attached splines come first (fixed, emitter by emitter), plumes after.
+    std::vector<Spline> splines_;
+    std::size_t attached_count_ = 0;
+    std::vector<int> emitter_slot_;  // per attached spline: its index within its emitter
+    // Per attached spline: time since the last breakaway test, tests so far
+    // (keys their random numbers) and mean control-point speed |Vc|.
+    std::vector<double> separation_clock_;
+    std::vector<std::uint32_t> separation_tests_;
+    std::vector<float> mean_speed_;
+    std::vector<float> lengths_;  // per spline, arc length from this frame's table
+    int separations_this_frame_ = 0;
+    ResampleScratch scratch_;
+
+    // Flat buffers reused every frame (no per-step allocation once warm).
+    std::vector<float> px_, py_, pz_, pt_, pa_, pvx_, pvy_, pvz_;
+    std::vector<std::uint32_t> pspline_, ppoint_;
+    std::vector<df_wind> winds_;
+    std::vector<float> tables_;
+    std::vector<float> profiles_;
+    std::vector<df_fire_spline> fire_splines_;
+    FireParticles fire_;
+    FrameStats stats_;
+};
+
+}  // namespace dragonfire::core
