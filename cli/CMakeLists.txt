@@ -14,4 +14,8 @@ target_link_libraries(dragonfire_cli_commands PUBLIC dragonfire_internal CLI11::
 add_executable(dragonfire_cli main.cpp)
 set_target_properties(dragonfire_cli PROPERTIES OUTPUT_NAME dragonfire)
 target_link_libraries(dragonfire_cli PRIVATE dragonfire_cli_commands)
-install(TARGETS dragonfire_cli RUNTIME DESTINATION bin)
+# Installed next to the library: with a shared libdragonfire the command
+# finds it relative to itself, wherever the prefix is.
+file(RELATIVE_PATH _cli_to_lib "/prefix/${CMAKE_INSTALL_BINDIR}" "/prefix/${CMAKE_INSTALL_LIBDIR}")
+set_target_properties(dragonfire_cli PROPERTIES INSTALL_RPATH "$ORIGIN/${_cli_to_lib}")
+install(TARGETS dragonfire_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -16,12 +16,14 @@ PACKAGES=(
   openimageio-tools libimath-dev
   # OpenCL: headers, the ICD loader, PoCL as the CPU device
   opencl-c-headers ocl-icd-opencl-dev pocl-opencl-icd
-  # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  # tests and benchmarks; pkg-config: the consumer test of dragonfire.pc
+  libgtest-dev libgmock-dev libbenchmark-dev pkgconf
   # clang: the OpenCL C syntax tests, and libFuzzer with its sanitizer runtimes;
   # llvm: llvm-symbolizer for readable fuzzer stack traces, and the llvm-ar
   # that CMake archives with under clang
   clang libclang-rt-14-dev llvm
+  # the Python module: a venv with pip, and the headers the extension compiles against
+  python3-venv python3-dev
   # lists OpenCL platforms and devices independently of dragonfire (diagnosis)
   clinfo
 )

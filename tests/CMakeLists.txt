@@ -16,6 +16,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_opencl.cpp
   test_output_safety.cpp
   test_outputs.cpp
+  test_public_api.cpp
   test_render.cpp
   test_rng.cpp
   test_scene_validation.cpp
@@ -40,4 +41,37 @@ include(${CMAKE_CURRENT_SOURCE_DIR}/opencl_syntax.cmake)
 
 if(DRAGONFIRE_FUZZ)
   add_subdirectory(fuzz)
+endif()
+
+# Consumer tests (tests/consumer): the installed package through find_package
+# and pkg-config, docs/embedding.md's example, and add_subdirectory. They test
+# packaging, so a sanitized build (whose library needs the sanitizer runtime
+# at every consumer's link) leaves them out.
+if(NOT DRAGONFIRE_SANITIZE AND NOT DRAGONFIRE_FUZZ)
+  set(_consumer ${CMAKE_CURRENT_SOURCE_DIR}/consumer)
+  set(_consumer_work ${CMAKE_CURRENT_BINARY_DIR}/consumer)
+  set(_consumer_prefix ${_consumer_work}/prefix)
+  set(_tools -DGENERATOR=${CMAKE_GENERATOR} -DCXX=${CMAKE_CXX_COMPILER} -DCC=${CMAKE_C_COMPILER}
+             -DSOURCE_DIR=${PROJECT_SOURCE_DIR})
+  add_test(NAME consumer_install
+           COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DPREFIX=${_consumer_prefix}
+                   -P ${_consumer}/install_prefix.cmake)
+  add_test(NAME consumer_find_package
+           COMMAND ${CMAKE_COMMAND} ${_tools} -DPREFIX=${_consumer_prefix} -DWORK=${_consumer_work}/find_package
+                   -P ${_consumer}/find_package.cmake)
+  add_test(NAME consumer_docs_example
+           COMMAND ${CMAKE_COMMAND} ${_tools} -DPREFIX=${_consumer_prefix} -DWORK=${_consumer_work}/docs_example
+                   -DDOC=docs/embedding.md -P ${_consumer}/find_package.cmake)
+  add_test(NAME consumer_pkg_config
+           COMMAND ${CMAKE_COMMAND} ${_tools} -DPREFIX=${_consumer_prefix} -DWORK=${_consumer_work}/pkg_config
+                   -P ${_consumer}/pkg_config.cmake)
+  set_tests_properties(consumer_install PROPERTIES FIXTURES_SETUP consumer_prefix)
+  set_tests_properties(consumer_find_package consumer_docs_example consumer_pkg_config PROPERTIES
+                       FIXTURES_REQUIRED consumer_prefix)
+  add_test(NAME consumer_subdirectory
+           COMMAND ${CMAKE_COMMAND} ${_tools} -DWORK=${_consumer_work}/subdirectory
+                   -DWITH_OPENMP=${DRAGONFIRE_WITH_OPENMP} -DWITH_OPENCL=${DRAGONFIRE_WITH_OPENCL}
+                   -P ${_consumer}/subdirectory.cmake)
+  set_tests_properties(consumer_install consumer_find_package consumer_docs_example consumer_pkg_config
+                       consumer_subdirectory PROPERTIES LABELS consumer TIMEOUT 1200)
 endif()

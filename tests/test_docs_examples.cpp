@@ -6,6 +6,8 @@
 #include "tests/temp_dir.h"
 
 #include <gtest/gtest.h>
+
+#include "backends/registry.h"
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -177,6 +179,18 @@ void expect_outputs(const fs::path& out, int frames, const std::vector<std::stri
     }
 }
 
+bool names_missing_backend(const std::vector<std::string>& args)
+{
+    const std::vector<std::string> built = dragonfire::core::available_backends();
+    for (std::size_t i = 0; i + 1 < args.size(); ++i) {
+        if (args[i] == "--backend" && args[i + 1] != "auto" &&
+            std::find(built.begin(), built.end(), args[i + 1]) == built.end()) {
+            return true;
+        }
+    }
+    return false;
+}
+
 TEST(DocsExamples, ReadmeUsingItCommandsRun)
 {
     TempDir dir;
@@ -188,6 +202,8 @@ TEST(DocsExamples, ReadmeUsingItCommandsRun)
         ++commands;
         constexpr int kFrames = 2;
         const DocCommand command = doc_command(line, dir.path(), kFrames);
+        // A build without a backend rightly refuses a command that names it.
+        if (names_missing_backend(command.args)) continue;
         const CliResult r = run_cli(command.args, kSource, dir.path());
         ASSERT_EQ(r.status, 0) << "README.md: " << describe(command.args, r);
         if (command.args[0] == "simulate") {

@@ -1,10 +1,15 @@
 // Runs a scene for 5 frames on two backends and checks that their fire
-// particles are identical, bit for bit: the library's core promise.
+// particles are identical, bit for bit: the library's core promise. Without
+// the OpenMP backend (a portable build) the second run is serial again, on
+// another thread, which checks that a simulation depends on nothing global.
 #include <dragonfire/dragonfire.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <string>
+#include <thread>
 #include <vector>
 
 namespace {
@@ -23,6 +28,28 @@ std::vector<float> particles_after(const dragonfire::Scene& scene, const char* b
     return flat;
 }
 
+bool has_backend(const std::string& name)
+{
+    const std::vector<std::string> names = dragonfire::backends();
+    return std::find(names.begin(), names.end(), name) != names.end();
+}
+
+std::vector<float> particles_on_another_thread(const dragonfire::Scene& scene, const char* backend, int frames)
+{
+    std::vector<float> flat;
+    std::exception_ptr failure;
+    std::thread worker([&] {
+        try {
+            flat = particles_after(scene, backend, frames);
+        } catch (...) {
+            failure = std::current_exception();
+        }
+    });
+    worker.join();
+    if (failure) std::rethrow_exception(failure);
+    return flat;
+}
+
 }  // namespace
 
 int main(int argc, char** argv)
@@ -34,11 +61,13 @@ int main(int argc, char** argv)
     try {
         const dragonfire::Scene scene = dragonfire::Scene::from_file(argv[1]);
         const std::vector<float> serial = particles_after(scene, "serial", 5);
-        const std::vector<float> openmp = particles_after(scene, "openmp", 5);
-        const bool same = serial.size() == openmp.size() &&
-                          std::memcmp(serial.data(), openmp.data(), serial.size() * sizeof(float)) == 0;
-        std::printf("dragonfire %s: %zu particles, serial %s openmp\n", dragonfire::version(), serial.size() / 5,
-                    same ? "==" : "!=");
+        const bool openmp = has_backend("openmp");
+        const std::vector<float> other =
+            openmp ? particles_after(scene, "openmp", 5) : particles_on_another_thread(scene, "serial", 5);
+        const bool same = serial.size() == other.size() &&
+                          std::memcmp(serial.data(), other.data(), serial.size() * sizeof(float)) == 0;
+        std::printf("dragonfire %s: %zu particles, serial %s %s\n", dragonfire::version(), serial.size() / 5,
+                    same ? "==" : "!=", openmp ? "openmp" : "serial on another thread");
         return same ? 0 : 1;
     } catch (const dragonfire::SceneError& error) {
         for (const dragonfire::Problem& problem : error.problems()) std::fprintf(stderr, "%s\n", problem.line().c_str());
