@@ -21,12 +21,13 @@ bash scripts/check-deps.sh "$dir"
 
 # The first folder collects what the fuzzer finds (kept between local runs);
 # the seed folders are only read. artifacts/ holds this run's failure only.
+# A fixed -seed makes CI's run repeatable (DRAGONFIRE_FUZZ_SEED to explore).
 rm -rf "$dir/artifacts"
 mkdir -p "$dir/corpus" "$dir/artifacts"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 status=0
-"$dir/tests/fuzz/dragonfire_fuzz_scene" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+"$dir/tests/fuzz/dragonfire_fuzz_scene" -seed="${DRAGONFIRE_FUZZ_SEED:-1}" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
   -max_len=8192 -dict=tests/fuzz/scene.dict -print_final_stats=1 \
   -artifact_prefix="$dir/artifacts/" "$dir/corpus" scenes tests/fuzz/corpus || status=$?
 if [ "$status" -ne 0 ]; then

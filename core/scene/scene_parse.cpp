@@ -54,7 +54,12 @@ std::string quoted(std::string_view text, std::size_t max_bytes)
     const std::size_t room = text.size() <= max_bytes ? max_bytes : max_bytes - std::min(max_bytes, kEllipsis.size());
     std::string shown(utf8_prefix(text, room));
     if (shown.size() < text.size()) shown += kEllipsis;
-    return Json(std::move(shown)).dump(-1, ' ', false, Json::error_handler_t::replace);
+    std::string literal = Json(std::move(shown)).dump(-1, ' ', false, Json::error_handler_t::replace);
+    // JSON leaves DEL (0x7F) unescaped, but it is a control character too.
+    for (std::size_t at = literal.find('\x7f'); at != std::string::npos; at = literal.find('\x7f', at)) {
+        literal.replace(at, 1, "\\u007f");
+    }
+    return literal;
 }
 
 std::string unquoted(std::string_view text, std::size_t max_bytes)
@@ -68,7 +73,7 @@ std::string shown_key(std::string_view key)
 {
     const bool plain = key.size() <= kKeyEchoBytes && std::all_of(key.begin(), key.end(), [](char c) {
                            const auto byte = static_cast<unsigned char>(c);
-                           return byte >= 0x20 && byte < 0x80 && c != '"' && c != '\\';
+                           return byte >= 0x20 && byte < 0x7F && c != '"' && c != '\\';
                        });
     return plain ? std::string(key) : unquoted(key, kKeyEchoBytes);
 }
