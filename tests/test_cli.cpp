@@ -6,6 +6,7 @@
 #include "core/io/stats_writer.h"
 
 #include "tests/temp_dir.h"
+#include "tests/text_files.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -38,12 +39,6 @@ using Json = nlohmann::json;
 // Helpers ----------------------------------------------------------------------
 
 using dragonfire::testing::TempDir;
-
-std::string read_text(const fs::path& file)
-{
-    std::ifstream in(file, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 void write_text(const fs::path& file, const std::string& text) { std::ofstream(file, std::ios::binary) << text; }
 
@@ -102,14 +97,6 @@ CliResult run_cli(const std::vector<std::string>& args)
 std::string describe(const CliResult& r)
 {
     return "exit " + std::to_string(r.status) + "\n--- stdout:\n" + r.out + "--- stderr:\n" + r.err;
-}
-
-std::vector<std::string> lines_of(const std::string& text)
-{
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) lines.push_back(line);
-    return lines;
 }
 
 std::vector<std::string> sorted_names(const fs::path& folder)

@@ -16,6 +16,7 @@
 #include "kernels/df_types.h"
 
 #include "tests/temp_dir.h"
+#include "tests/text_files.h"
 
 #include <gtest/gtest.h>
 
@@ -40,7 +41,6 @@
 
 extern char** environ;
 
-
 namespace {
 
 namespace fs = std::filesystem;
@@ -53,12 +53,6 @@ struct CliRun {
     int status = -1;  // exit status, or 128 + signal
     std::string out, err;
 };
-
-std::string read_text(const fs::path& file)
-{
-    std::ifstream in(file, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
 
 // Runs argv (argv[0] is the program) with stdout and stderr captured in dir.
 CliRun run_program(std::vector<std::string> args, const TempDir& dir)

@@ -4,6 +4,7 @@
 // shipped scene. The commands and outputs are read from
 // the documents, so a document that drifts from the program fails here.
 #include "tests/temp_dir.h"
+#include "tests/text_files.h"
 
 #include <gtest/gtest.h>
 
@@ -34,20 +35,6 @@ using Json = nlohmann::json;
 using dragonfire::testing::TempDir;
 
 const fs::path kSource = DRAGONFIRE_SOURCE_DIR;
-
-std::string read_text(const fs::path& file)
-{
-    std::ifstream in(file, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::vector<std::string> lines_of(const std::string& text)
-{
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) lines.push_back(line);
-    return lines;
-}
 
 std::vector<std::string> words_of(const std::string& text)
 {

@@ -6,6 +6,7 @@
 #include "core/scene/scene_parse.h"
 
 #include "tests/temp_dir.h"
+#include "tests/text_files.h"
 
 #include <gtest/gtest.h>
 
@@ -118,20 +119,6 @@ bool valid_utf8(std::string_view text)
 }
 
 void write_text(const fs::path& file, const std::string& text) { std::ofstream(file, std::ios::binary) << text; }
-
-std::string read_text(const fs::path& file)
-{
-    std::ifstream in(file, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::vector<std::string> lines_of(const std::string& text)
-{
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) lines.push_back(line);
-    return lines;
-}
 
 struct CliRun {
     int status = -1;  // exit status, or 128 + signal

@@ -13,6 +13,7 @@
 #include "core/io/stats_writer.h"
 
 #include "tests/temp_dir.h"
+#include "tests/text_files.h"
 
 #include <gtest/gtest.h>
 
@@ -50,21 +51,7 @@ using dragonfire::testing::TempDir;
 
 // Helpers ----------------------------------------------------------------------
 
-std::string read_text(const fs::path& file)
-{
-    std::ifstream in(file, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
 void write_text(const fs::path& file, const std::string& text) { std::ofstream(file, std::ios::binary) << text; }
-
-std::vector<std::string> lines_of(const std::string& text)
-{
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) lines.push_back(line);
-    return lines;
-}
 
 std::vector<std::string> sorted_names(const fs::path& folder)
 {

@@ -4,6 +4,7 @@
 #include <dragonfire/dragonfire.h>
 
 #include "tests/temp_dir.h"
+#include "tests/text_files.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -27,20 +28,6 @@ namespace fs = std::filesystem;
 using dragonfire::testing::TempDir;
 
 const std::string campfire = std::string(DRAGONFIRE_SOURCE_DIR) + "/scenes/campfire.json";
-
-std::string read_text(const fs::path& file)
-{
-    std::ifstream in(file, std::ios::binary);
-    return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-}
-
-std::vector<std::string> lines_of(const std::string& text)
-{
-    std::vector<std::string> lines;
-    std::istringstream in(text);
-    for (std::string line; std::getline(in, line);) lines.push_back(line);
-    return lines;
-}
 
 // Runs the CLI with its stderr captured; returns the exit status.
 int run_cli(const std::string& arguments, const fs::path& stderr_file)
