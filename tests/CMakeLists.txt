@@ -13,6 +13,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_fire.cpp
   test_hostile_scene.cpp
   test_math.cpp
+  test_noise.cpp
   test_opencl.cpp
   test_output_safety.cpp
   test_outputs.cpp
