@@ -5,7 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numbers>
 
 namespace dragonfire::core {
@@ -49,6 +51,89 @@ TEST(Separation, CertainAboveMaxHeight)
 {
     EXPECT_EQ(breakaway_probability(1.01, 0.0, 5.0, 0.2, 0.4, 1.0), 1.0);
     EXPECT_LT(breakaway_probability(0.99, 100.0, 5.0, 0.2, 0.4, 1.0), 1.0);
+}
+
+TEST(Separation, PuffingProbabilityIsTheCutHeightCdf)
+{
+    // mu = 0.4, sigma = 0.1 (eqs. 3.4-3.5): D(mu) = 1/2, D(H_i) = Phi(2).
+    const double hp = 0.2, hi = 0.6, hmax = 0.9;
+    EXPECT_NEAR(puffing_probability(0.4, hp, hi, hmax), 0.5, 1e-12);
+    EXPECT_NEAR(puffing_probability(0.6, hp, hi, hmax), 0.9772498680518208, 1e-9);
+    EXPECT_NEAR(puffing_probability(0.2, hp, hi, hmax), 0.0227501319481792, 1e-9);
+    EXPECT_EQ(puffing_probability(0.91, hp, hi, hmax), 1.0);
+    EXPECT_LT(puffing_probability(0.89, hp, hi, hmax), 1.0);
+}
+
+TEST(Separation, TestsStartAtHpForPuffingAndAtHiForTheThesis)
+{
+    BreakawayTest t;
+    t.persistent_height = 0.2;
+    t.intermittent_height = 0.5;
+    t.max_height = 1.0;
+    t.height = 0.3;
+    EXPECT_TRUE(breakaway_tested(t));
+    t.height = 0.2;
+    EXPECT_FALSE(breakaway_tested(t));
+    t.rule = SeparationRule::thesis;
+    t.height = 0.45;
+    EXPECT_FALSE(breakaway_tested(t));
+    t.height = 0.51;
+    EXPECT_TRUE(breakaway_tested(t));
+}
+
+// The share of many draws for which breakaway_cut cuts, and every cut checked
+// to lie in [H_p, min(0.98 h, H_max)].
+double cut_share(const BreakawayTest& t, int n)
+{
+    int cuts = 0;
+    for (int i = 0; i < n; ++i) {
+        const double cut = breakaway_cut(t, breakaway_draws(5, 1, static_cast<std::uint32_t>(i)));
+        if (cut < 0.0) continue;
+        ++cuts;
+        EXPECT_GE(cut, std::min(t.persistent_height, 0.98 * t.height));
+        EXPECT_LE(cut, std::min(0.98 * t.height, t.max_height));
+    }
+    return double(cuts) / n;
+}
+
+TEST(Separation, CutsHappenWithTheRulesProbability)
+{
+    BreakawayTest t;
+    t.persistent_height = 0.2;
+    t.intermittent_height = 0.6;
+    t.max_height = 0.9;
+    t.mean_speed = 2.0;
+    t.frequency = 5.0;  // thesis centre |Vc|/f = 0.4
+    const int n = 40000;
+    for (double h : {0.25, 0.4, 0.5, 0.7, 0.95}) {
+        t.height = h;
+        t.rule = SeparationRule::puffing;
+        EXPECT_NEAR(cut_share(t, n), puffing_probability(h, 0.2, 0.6, 0.9), 0.01) << "puffing, h = " << h;
+        t.rule = SeparationRule::thesis;
+        EXPECT_NEAR(cut_share(t, n), breakaway_probability(h, 2.0, 5.0, 0.2, 0.6, 0.9), 0.01) << "thesis, h = " << h;
+    }
+}
+
+TEST(Separation, APuffingCutIsTheDrawThatDecidedIt)
+{
+    // Below H_max the cut is the drawn pinch height itself (under the tip), so
+    // its distribution is N(mu, sigma) restricted to below h; only the clamps
+    // into [H_p, 0.98 h] move it.
+    BreakawayTest t;
+    t.persistent_height = 0.2;
+    t.intermittent_height = 0.6;
+    t.max_height = 5.0;
+    t.height = 0.45;
+    for (std::uint32_t i = 0; i < 5000; ++i) {
+        const BreakawayDraws d = breakaway_draws(11, 2, i);
+        const double drawn = 0.4 + 0.1 * d.normal;
+        const double cut = breakaway_cut(t, d);
+        if (drawn >= 0.45) {
+            EXPECT_LT(cut, 0.0);
+        } else {
+            EXPECT_DOUBLE_EQ(cut, std::clamp(drawn, 0.2, 0.98 * 0.45));
+        }
+    }
 }
 
 TEST(Separation, BreakawayFrequencyIsDrysdales)

@@ -17,6 +17,13 @@ double breakaway_probability(double h, double mean_speed, double frequency, doub
     return 0.5 * std::erfc(-(h - mean) / (sigma * std::numbers::sqrt2));
 }
 
+double puffing_probability(double h, double hp, double hi, double hmax)
+{
+    if (h > hmax) return 1.0;
+    const double mu = cut_height_mean(hp, hi), sigma = cut_height_sigma(hp, hi);
+    return 0.5 * std::erfc(-(h - mu) / (sigma * std::numbers::sqrt2));
+}
+
 double breakaway_frequency(double gravity, double radius) { return 0.5 * std::sqrt(gravity / (2.0 * radius)); }
 
 double cut_height_mean(double hp, double hi) { return hp + (hi - hp) / 2.0; }
@@ -35,6 +42,29 @@ BreakawayDraws breakaway_draws(std::uint32_t seed, std::uint32_t spline_id, std:
     d.normal = box_muller(df_uniform_pos(df_mix(key, 1u)), df_uniform(df_mix(key, 2u)));
     d.lifetime = df_uniform_pos(df_mix(key, 3u));
     return d;
+}
+
+bool breakaway_tested(const BreakawayTest& t)
+{
+    const double threshold = t.rule == SeparationRule::thesis ? t.intermittent_height : t.persistent_height;
+    return t.height > threshold;
+}
+
+double breakaway_cut(const BreakawayTest& t, const BreakawayDraws& d)
+{
+    const double hp = t.persistent_height, hi = t.intermittent_height, h = t.height;
+    const double drawn = cut_height_mean(hp, hi) + cut_height_sigma(hp, hi) * d.normal;
+    bool success = false;
+    if (t.rule == SeparationRule::thesis) {
+        success = d.test < breakaway_probability(h, t.mean_speed, t.frequency, hp, hi, t.max_height);
+    } else {
+        // One draw decides and places the cut: the flame pinches off where it
+        // has grown past the drawn height, which happens with puffing_probability.
+        success = h > t.max_height || drawn < h;
+    }
+    if (!success) return -1.0;
+    const double upper = std::min(0.98 * h, t.max_height);
+    return std::min(std::max(drawn, hp), upper);
 }
 
 Spline split_spline(Spline& spline, float cut_length, float tension, int samples, ResampleScratch& scratch)
@@ -76,6 +106,11 @@ Spline split_spline(Spline& spline, float cut_length, float tension, int samples
     }
     pts.back().end_point = true;
     return plume;
+}
+
+void trim_spline(Spline& spline, float length, float tension, int samples, ResampleScratch& scratch)
+{
+    (void)split_spline(spline, length, tension, samples, scratch);
 }
 
 }  // namespace dragonfire::core
