@@ -1,7 +1,9 @@
 // Point integration (eq. 4.1): 100,000 points through the default two
-// substeps with four wind fields, one of each type.
+// substeps with four wind fields, one of each type; the thesis' Euler, and
+// the McCaffrey buoyancy and RK4 options.
 #include "bench/bench_common.h"
 
+#include "core/model/calibration.h"
 #include "core/model/scene.h"
 #include "core/model/wind.h"
 
@@ -72,6 +74,11 @@ df_integrate_params scene_params(const Scene& s, int wind_count)
     p.diffusion = d.diffusion.at(0.0);
     p.cooling = d.cooling.at(0.0);
     p.aging = d.aging.at(0.0);
+    p.start_age = d.start_age.at(0.0);
+    const PlumeRise rise = scene_plume(s, 0.0);
+    p.plume_acceleration = rise.acceleration;
+    p.plume_speed = rise.speed;
+    p.plume_height = rise.plume_height;
     p.seed = s.seed;
     p.step = 10;
     p.wind_count = wind_count;
@@ -80,28 +87,43 @@ df_integrate_params scene_params(const Scene& s, int wind_count)
 
 }  // namespace
 
+// The thesis' Euler + t^2 buoyancy (the default), and the options: McCaffrey's
+// rise, and RK4 (four wind samples per substep, so about 4x the work).
+struct Variant {
+    const char* name;
+    df_i32 buoyancy_form;
+    df_i32 integrator;
+};
+constexpr Variant kVariants[] = {{"integrate", DF_BUOYANCY_THESIS, DF_INTEGRATOR_EULER},
+                                 {"integrate-mccaffrey", DF_BUOYANCY_MCCAFFREY, DF_INTEGRATOR_EULER},
+                                 {"integrate-rk4", DF_BUOYANCY_THESIS, DF_INTEGRATOR_RK4}};
+
 void register_integrate_benchmarks()
 {
-    for (const NamedBackend& b : backends()) {
-        const std::string name = "integrate/" + b.name + "/" + std::to_string(kPoints);
-        benchmark::RegisterBenchmark(name.c_str(), [b](benchmark::State& state) {
-            const Points start = flame_points();
-            const std::vector<df_wind> winds = four_winds();
-            const df_integrate_params params = scene_params(Scene{}, int(winds.size()));
-            Points p = start;
-            const PointArrays view{p.x.data(),  p.y.data(),  p.z.data(),         p.temperature.data(),
-                                   p.age.data(), p.vx.data(), p.vy.data(),        p.vz.data(),
-                                   p.spline_id.data(),       p.point_id.data(), kPoints};
-            for (auto _ : state) {
-                // Every iteration starts from the same state (outside the clock).
-                p.x = start.x, p.y = start.y, p.z = start.z, p.temperature = start.temperature, p.age = start.age;
-                state.SetIterationTime(timed([&] { b.backend->integrate(view, params, winds); }));
-            }
-            // Items: points. Bytes: position, temperature and age read and
-            // written (5 x 4 B x 2) plus velocity and ids read (5 x 4 B) = 60 B.
-            state.SetItemsProcessed(state.iterations() * std::int64_t(kPoints));
-            state.SetBytesProcessed(state.iterations() * std::int64_t(kPoints) * 60);
-        })->UseManualTime()->Unit(benchmark::kMicrosecond);
+    for (const Variant& v : kVariants) {
+        for (const NamedBackend& b : backends()) {
+            const std::string name = std::string(v.name) + "/" + b.name + "/" + std::to_string(kPoints);
+            benchmark::RegisterBenchmark(name.c_str(), [b, v](benchmark::State& state) {
+                const Points start = flame_points();
+                const std::vector<df_wind> winds = four_winds();
+                df_integrate_params params = scene_params(Scene{}, int(winds.size()));
+                params.buoyancy_form = v.buoyancy_form;
+                params.integrator = v.integrator;
+                Points p = start;
+                const PointArrays view{p.x.data(),  p.y.data(),  p.z.data(),         p.temperature.data(),
+                                       p.age.data(), p.vx.data(), p.vy.data(),        p.vz.data(),
+                                       p.spline_id.data(),       p.point_id.data(), kPoints};
+                for (auto _ : state) {
+                    // Every iteration starts from the same state (outside the clock).
+                    p.x = start.x, p.y = start.y, p.z = start.z, p.temperature = start.temperature, p.age = start.age;
+                    state.SetIterationTime(timed([&] { b.backend->integrate(view, params, winds); }));
+                }
+                // Items: points. Bytes: position, temperature and age read and
+                // written (5 x 4 B x 2) plus velocity and ids read (5 x 4 B) = 60 B.
+                state.SetItemsProcessed(state.iterations() * std::int64_t(kPoints));
+                state.SetBytesProcessed(state.iterations() * std::int64_t(kPoints) * 60);
+            })->UseManualTime()->Unit(benchmark::kMicrosecond);
+        }
     }
 }
 

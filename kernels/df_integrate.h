@@ -74,6 +74,39 @@ DF_INLINE void df_gaussian3(df_u32 key, float* g0, float* g1, float* g2)
     *g2 = m2 * c2;
 }
 
+/* Height McCaffrey's centreline gas reaches tau seconds after leaving the
+ * burner (docs/model.md "Calibration from a heat-release rate"): constant
+ * acceleration a (u = sqrt(2 a z), his continuous region) up to the speed u_i,
+ * then u_i (intermittent region) up to z2, then u ~ z^(-1/3) (plume), which
+ * integrates to z = z2 (1 + 4 u_i (tau - t2) / (3 z2))^(3/4). */
+DF_INLINE float df_mccaffrey_rise(float tau, float a, float ui, float z2)
+{
+    float t1 = ui / a;
+    float z1 = 0.5f * ui * t1;
+    float t2 = t1 + (z2 - z1) / ui;
+    float continuous = 0.5f * a * tau * tau;
+    float intermittent = z1 + ui * (tau - t1);
+    float s = df_maxf(1.0f + 1.33333333f * ui * (tau - t2) / z2, 1.0f);
+    float r = DF_SQRT(s);
+    float plume = z2 * r * DF_SQRT(r);
+    return tau < t1 ? continuous : (tau < t2 ? intermittent : plume);
+}
+
+/* Upward displacement of McCaffrey's gas over one substep, integrated exactly:
+ * gas time is the age since birth over the aging rate. */
+DF_INLINE float df_mccaffrey_step(float age, const df_integrate_params* P)
+{
+    float tau = df_maxf((age - P->start_age) / P->aging, 0.0f);
+    float a = P->plume_acceleration, ui = P->plume_speed, z2 = P->plume_height;
+    return df_mccaffrey_rise(tau + P->dt, a, ui, z2) - df_mccaffrey_rise(tau, a, ui, z2);
+}
+
+/* delta c(T, t): eq. 3.2 with g as a magnitude so hot points rise (a velocity). */
+DF_INLINE float df_thesis_lift(float T, float t, const df_integrate_params* P)
+{
+    return P->buoyancy_weight * P->thermal_expansion * P->gravity * (T - P->ambient_temperature) * t * t;
+}
+
 /* Everything of one Euler substep of equation 4.1 but the wind: (wx, wy, wz)
  * is the point's summed wind displacement over this substep (eq. 4.10), and
  * substep the index within the frame step (it keys the diffusion noise).
@@ -89,21 +122,111 @@ DF_INLINE void df_integrate_terms(float* x, float* y, float* z, float* temperatu
     float g0, g1, g2;
     df_gaussian3(df_mix(point_key, P->step * 4096u + substep), &g0, &g1, &g2);
     float diff = P->diffusion_weight * P->diffusion * T * DF_SQRT(dt);
-    /* delta c(T, t): eq. 3.2 with g as a magnitude so hot points rise */
-    float lift = P->buoyancy_weight * P->thermal_expansion * P->gravity * (T - P->ambient_temperature) * t * t;
+    float drift_y = P->wind_weight * wy + diff * g1;
     *x += P->wind_weight * wx + diff * g0 + P->source_weight * vx * dt;
-    *y += P->wind_weight * wy + diff * g1 + (P->source_weight * vy + lift) * dt;
+    /* thesis: the lift is a velocity; McCaffrey: an exact displacement. A
+     * branch, not a select: the form is uniform (a build-time constant in the
+     * OpenCL kernel and the OpenMP loops), and the serial loop skips the other. */
+    if (P->buoyancy_form == DF_BUOYANCY_MCCAFFREY)
+        *y += drift_y + P->source_weight * vy * dt + P->buoyancy_weight * df_mccaffrey_step(t, P);
+    else
+        *y += drift_y + (P->source_weight * vy + df_thesis_lift(T, t, P)) * dt;
     *z += P->wind_weight * wz + diff * g2 + P->source_weight * vz * dt;
     /* eqs. 4.2 and 4.3 */
     *temperature = df_maxf(T - P->cooling * dt, P->ambient_temperature);
     *age = t + P->aging * dt;
 }
 
-/* One Euler substep of equation 4.1 for one point. */
+/* Velocity of one wind field at p (eqs. 4.8-4.9 as a velocity, with the
+ * Rankine core of deviation 6): what the Runge-Kutta integrators sample. */
+DF_INLINE void df_wind_velocity(DF_CONSTANT df_wind* w, float px, float py, float pz, float* vx, float* vy,
+                                float* vz)
+{
+    df_i32 type = w->type;
+    float rx = px - w->origin[0], ry = py - w->origin[1], rz = pz - w->origin[2];
+    float cu = rx * w->u[0] + ry * w->u[1] + rz * w->u[2];
+    float cv = rx * w->v[0] + ry * w->v[1] + rz * w->v[2];
+    float rc = df_maxf(w->core_radius, 1e-6f);
+    float strength = type == DF_WIND_SINK ? -w->strength : w->strength;
+    /* speed / r: s / (2 pi r^2) outside the core, s / (2 pi rc^2) inside */
+    float k = strength / (DF_TWO_PI * df_maxf(cu * cu + cv * cv, rc * rc));
+    df_i32 vortex = type == DF_WIND_VORTEX;
+    float su = vortex ? -cv * k : cu * k;
+    float sv = vortex ? cu * k : cv * k;
+    df_i32 uniform = type == DF_WIND_UNIFORM;
+    *vx = uniform ? w->axis[0] * w->strength : su * w->u[0] + sv * w->v[0];
+    *vy = uniform ? w->axis[1] * w->strength : su * w->u[1] + sv * w->v[1];
+    *vz = uniform ? w->axis[2] * w->strength : su * w->u[2] + sv * w->v[2];
+}
+
+/* The deterministic velocity of eq. 4.1 at p for temperature T and age t:
+ * alpha w + gamma V, plus the thesis' lift (the McCaffrey rise is added
+ * exactly, outside the Runge-Kutta stages). */
+DF_INLINE void df_drift_velocity(float px, float py, float pz, float T, float t, float vx, float vy, float vz,
+                                 const df_integrate_params* P, DF_CONSTANT df_wind* winds, float* ox, float* oy,
+                                 float* oz)
+{
+    float wx = 0.0f, wy = 0.0f, wz = 0.0f;
+    DF_UNROLL
+    for (df_i32 k = 0; k < P->wind_count; ++k) {
+        float ux, uy, uz;
+        df_wind_velocity(&winds[k], px, py, pz, &ux, &uy, &uz);
+        wx += ux;
+        wy += uy;
+        wz += uz;
+    }
+    float lift = P->buoyancy_form == DF_BUOYANCY_MCCAFFREY ? 0.0f : df_thesis_lift(T, t, P);
+    *ox = P->wind_weight * wx + P->source_weight * vx;
+    *oy = P->wind_weight * wy + P->source_weight * vy + lift;
+    *oz = P->wind_weight * wz + P->source_weight * vz;
+}
+
+/* One Runge-Kutta substep (midpoint RK2 or classical RK4) of the deterministic
+ * terms; temperature and age are linear in time within the substep, so each
+ * stage sees them at its own time. Diffusion stays an Euler-Maruyama increment
+ * (the same draw as the Euler integrator). */
+DF_INLINE void df_integrate_rk_substep(float* x, float* y, float* z, float* temperature, float* age, float vx,
+                                       float vy, float vz, df_u32 point_key, df_u32 substep,
+                                       const df_integrate_params* P, DF_CONSTANT df_wind* winds)
+{
+    float dt = P->dt, h = 0.5f * P->dt;
+    float X = *x, Y = *y, Z = *z, T = *temperature, t = *age;
+    float Th = df_maxf(T - P->cooling * h, P->ambient_temperature), th = t + P->aging * h;
+    float Te = df_maxf(T - P->cooling * dt, P->ambient_temperature), te = t + P->aging * dt;
+    float k1x, k1y, k1z, k2x, k2y, k2z;
+    df_drift_velocity(X, Y, Z, T, t, vx, vy, vz, P, winds, &k1x, &k1y, &k1z);
+    df_drift_velocity(X + h * k1x, Y + h * k1y, Z + h * k1z, Th, th, vx, vy, vz, P, winds, &k2x, &k2y, &k2z);
+    float mx = k2x, my = k2y, mz = k2z; /* RK2: the midpoint slope */
+    if (P->integrator == DF_INTEGRATOR_RK4) {
+        float k3x, k3y, k3z, k4x, k4y, k4z;
+        df_drift_velocity(X + h * k2x, Y + h * k2y, Z + h * k2z, Th, th, vx, vy, vz, P, winds, &k3x, &k3y, &k3z);
+        df_drift_velocity(X + dt * k3x, Y + dt * k3y, Z + dt * k3z, Te, te, vx, vy, vz, P, winds, &k4x, &k4y,
+                          &k4z);
+        mx = (k1x + 2.0f * k2x + 2.0f * k3x + k4x) * (1.0f / 6.0f);
+        my = (k1y + 2.0f * k2y + 2.0f * k3y + k4y) * (1.0f / 6.0f);
+        mz = (k1z + 2.0f * k2z + 2.0f * k3z + k4z) * (1.0f / 6.0f);
+    }
+    float g0, g1, g2;
+    df_gaussian3(df_mix(point_key, P->step * 4096u + substep), &g0, &g1, &g2);
+    float diff = P->diffusion_weight * P->diffusion * T * DF_SQRT(dt);
+    float rise = P->buoyancy_form == DF_BUOYANCY_MCCAFFREY ? P->buoyancy_weight * df_mccaffrey_step(t, P) : 0.0f;
+    *x = X + (mx * dt + diff * g0);
+    *y = Y + (my * dt + diff * g1 + rise);
+    *z = Z + (mz * dt + diff * g2);
+    *temperature = Te;
+    *age = te;
+}
+
+/* One substep of equation 4.1 for one point: Euler (the wind as Algorithm
+ * 5.3's displacement) or Runge-Kutta (the wind as a velocity). */
 DF_INLINE void df_integrate_substep(float* x, float* y, float* z, float* temperature, float* age,
                                     float vx, float vy, float vz, df_u32 point_key, df_u32 substep,
                                     const df_integrate_params* P, DF_CONSTANT df_wind* winds)
 {
+    if (P->integrator != DF_INTEGRATOR_EULER) {
+        df_integrate_rk_substep(x, y, z, temperature, age, vx, vy, vz, point_key, substep, P, winds);
+        return;
+    }
     /* alpha w(x, t): wind fields summed (eq. 4.10) */
     float wx = 0.0f, wy = 0.0f, wz = 0.0f;
     DF_UNROLL

@@ -7,10 +7,17 @@
 #ifndef DF_WIND_COUNT
 #define DF_WIND_COUNT params.wind_count
 #endif
+#ifndef DF_BUOYANCY_FORM
+#define DF_BUOYANCY_FORM params.buoyancy_form
+#endif
+#ifndef DF_INTEGRATOR
+#define DF_INTEGRATOR params.integrator
+#endif
 
 /* The host builds one program per wind-field count (DF_WIND_COUNT), so the
  * wind loop has a fixed trip count and unrolls: PoCL leaves a kernel with a
- * loop in it scalar. Wind fields sit in __constant memory; params is passed
+ * loop in it scalar. The buoyancy form and integrator are build-time constants
+ * too, so the unused paths fold away. Wind fields sit in __constant memory; params is passed
  * by value. The global size is padded to a multiple of the work-group size,
  * so the index is guarded. */
 __kernel void df_integrate_points(__global float* x, __global float* y, __global float* z,
@@ -24,6 +31,8 @@ __kernel void df_integrate_points(__global float* x, __global float* y, __global
     if (i < count) {
         df_integrate_params p = params;
         p.wind_count = DF_WIND_COUNT;
+        p.buoyancy_form = DF_BUOYANCY_FORM;
+        p.integrator = DF_INTEGRATOR;
         float px = x[i], py = y[i], pz = z[i], t = temperature[i], a = age[i];
         const df_u32 key = df_key(p.seed, DF_STREAM_DIFFUSION, spline_id[i], point_id[i]);
         df_integrate_substep(&px, &py, &pz, &t, &a, vx[i], vy[i], vz[i], key, substep, &p, winds);

@@ -1,10 +1,14 @@
 // Equation 4.1 for one point (kernels/df_integrate.h), with the buoyancy sign
 // fixed (hot points rise), cooling 4.2 and aging 4.3.
+#include "backends/serial/serial_backend.h"
+#include "core/model/calibration.h"
 #include "core/model/wind.h"
+#include "core/sim/simulation.h"
 #include "kernels/df_integrate.h"
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -171,6 +175,187 @@ TEST(Dynamics, ZeroWeightsFreezePosition)
     EXPECT_EQ(q.x, 0.0f);
     EXPECT_EQ(q.y, 0.0f);
     EXPECT_EQ(q.z, 0.0f);
+}
+
+// McCaffrey form (deviation 2): the rise is the closed form integrated exactly,
+// so any substep count lands on df_mccaffrey_rise, and the speed saturates.
+df_integrate_params mccaffrey_params(float q_kw)
+{
+    df_integrate_params p = quiet_params();
+    p.buoyancy_form = DF_BUOYANCY_MCCAFFREY;
+    p.buoyancy_weight = 1.0f;
+    p.aging = 1.0f;
+    p.start_age = 0.1f;
+    const PlumeRise rise = mccaffrey_plume(q_kw);
+    p.plume_acceleration = rise.acceleration;
+    p.plume_speed = rise.speed;
+    p.plume_height = rise.plume_height;
+    return p;
+}
+
+TEST(Dynamics, McCaffreyRiseIsExactForAnySubstepCount)
+{
+    for (int substeps : {1, 3, 16}) {
+        df_integrate_params p = mccaffrey_params(30.0f);
+        p.substeps = substeps;
+        p.dt = 0.5f / float(substeps);
+        Point q;
+        q.age = 0.1f;
+        run(q, p);
+        const float expected = df_mccaffrey_rise(0.5f, p.plume_acceleration, p.plume_speed, p.plume_height);
+        EXPECT_NEAR(q.y, expected, 2e-5f * expected) << substeps << " substeps";
+        EXPECT_NEAR(q.age, 0.6f, 1e-6f);
+    }
+}
+
+TEST(Dynamics, McCaffreySpeedAcceleratesThenSaturatesThenFalls)
+{
+    // The gas speed over short steps: sqrt(2 a z) low down, u_i in the
+    // intermittent region, u_i (z2/z)^(1/3) in the plume; never above u_i.
+    const df_integrate_params p = mccaffrey_params(30.0f);
+    const double q = 30.0, q25 = std::pow(q, 0.4);
+    const PlumeRise rise = mccaffrey_plume(q);
+    for (double zq : {0.02, 0.05, 0.1, 0.15, 0.3, 0.6}) {
+        const double z = zq * q25;
+        const double tau = plume_rise_time(rise, z);
+        const double h = 1e-3;
+        const double speed = (plume_rise(rise, tau + h) - plume_rise(rise, tau - h)) / (2 * h);
+        EXPECT_NEAR(speed, mccaffrey_centreline_speed(z, q), 0.03 * mccaffrey_centreline_speed(z, q)) << zq;
+        EXPECT_LE(speed, p.plume_speed * 1.001);
+    }
+    // The thesis form keeps accelerating as t^2 (its deviation): at a late
+    // age it is far above the saturated speed.
+    df_integrate_params thesis = quiet_params();
+    thesis.buoyancy_weight = 1.0f;
+    Point late;
+    late.age = 1.0f;
+    run(late, thesis);
+    EXPECT_GT(late.y / thesis.dt, 5.0f * p.plume_speed);
+}
+
+TEST(Dynamics, McCaffreyFormIgnoresTemperatureAndKeepsWeights)
+{
+    df_integrate_params p = mccaffrey_params(1.0f);
+    Point hot, cold, half;
+    cold.T = 300.0f;
+    run(hot, p);
+    run(cold, p);
+    EXPECT_EQ(hot.y, cold.y);
+    EXPECT_GT(hot.y, 0.0f);
+    p.buoyancy_weight = 0.5f;
+    run(half, p);
+    EXPECT_NEAR(half.y, 0.5f * hot.y, 1e-7f);
+}
+
+// Runge-Kutta: on a smooth field (a source, whose exact radial motion is
+// r^2 = r0^2 + s t / pi, plus a uniform wind) the error over a fixed time
+// falls by 2^order per halving of dt.
+double source_error(df_i32 integrator, int substeps)
+{
+    WindSettings src;
+    src.type = WindType::source;
+    src.strength = 0.5f;
+    src.core_radius = 0.01f;
+    const std::vector<df_wind> winds{make_wind(src, 0.0)};
+    df_integrate_params p = quiet_params();
+    p.integrator = integrator;
+    p.wind_weight = 1.0f;
+    p.wind_count = 1;
+    p.substeps = substeps;
+    const double time = 0.4;
+    p.dt = float(time / substeps);
+    Point q;
+    q.x = 0.1f;
+    run(q, p, winds);
+    const double exact = std::sqrt(0.1 * 0.1 + 0.5 * time / M_PI);
+    return std::abs(double(q.x) - exact);
+}
+
+TEST(Dynamics, RungeKuttaErrorFallsWithItsOrder)
+{
+    const struct {
+        df_i32 integrator;
+        int coarse;
+        double order;
+    } cases[] = {{DF_INTEGRATOR_EULER, 4, 1.0}, {DF_INTEGRATOR_RK2, 4, 2.0}, {DF_INTEGRATOR_RK4, 4, 4.0}};
+    for (const auto& c : cases) {
+        const double e1 = source_error(c.integrator, c.coarse), e2 = source_error(c.integrator, 2 * c.coarse);
+        const double ratio = e1 / e2;
+        EXPECT_GT(ratio, std::pow(2.0, c.order) * 0.75) << "integrator " << c.integrator << " errors " << e1 << " " << e2;
+        EXPECT_LT(ratio, std::pow(2.0, c.order) * 1.35) << "integrator " << c.integrator;
+    }
+    // At the same step the higher order is more accurate.
+    EXPECT_LT(source_error(DF_INTEGRATOR_RK4, 4), source_error(DF_INTEGRATOR_RK2, 4));
+    EXPECT_LT(source_error(DF_INTEGRATOR_RK2, 4), source_error(DF_INTEGRATOR_EULER, 4));
+}
+
+TEST(Dynamics, RungeKuttaKeepsAVortexOnItsCircleAndIntegratesTheThesisLift)
+{
+    WindSettings vortex;
+    vortex.type = WindType::vortex;
+    vortex.strength = 0.3f;
+    const std::vector<df_wind> winds{make_wind(vortex, 0.0)};
+    df_integrate_params p = quiet_params();
+    p.integrator = DF_INTEGRATOR_RK4;
+    p.wind_weight = 1.0f;
+    p.wind_count = 1;
+    p.substeps = 20;
+    p.dt = 0.01f;
+    Point q;
+    q.x = 0.2f;
+    run(q, p, winds);
+    const double angle = 0.3 / (2 * M_PI * 0.04) * 0.2;  // omega t
+    EXPECT_NEAR(q.x, 0.2 * std::cos(angle), 1e-5);
+    EXPECT_NEAR(q.z, -0.2 * std::sin(angle), 1e-5);  // the vortex turns X towards -Z about +Y
+    // Thesis lift with aging: integral of k (t0 + s)^2 over [0, dt], exact for RK4.
+    df_integrate_params lift = quiet_params();
+    lift.integrator = DF_INTEGRATOR_RK4;
+    lift.buoyancy_weight = 1.0f;
+    lift.aging = 1.0f;
+    lift.dt = 0.1f;
+    Point up;
+    run(up, lift);
+    const double k = 3.4e-3 * 9.81 * 1200.0;
+    EXPECT_NEAR(up.y, k * (std::pow(0.6, 3) - std::pow(0.5, 3)) / 3.0, 1e-6);
+}
+
+// The moving source (deviation 4 of issue 8): a torch moving at constant V in
+// still air, no wind, no diffusion, no buoyancy. In the emitter's frame the gas
+// is left where it was released, so a point of age a trails V a behind the
+// emitter; the thesis frame trails 2 V a.
+double trail_per_age(SourceFrame frame)
+{
+    Scene scene;
+    EmitterSettings torch;
+    torch.velocity = AnimatedVec3(glm::vec3(1.5f, 0.0f, 0.0f));
+    torch.position = AnimatedVec3({{0.0, glm::vec3(0.0f)}, {10.0, glm::vec3(15.0f, 0.0f, 0.0f)}});
+    scene.emitters.push_back(torch);
+    scene.dynamics.source_frame = frame;
+    scene.dynamics.buoyancy_weight = 0.0f;
+    scene.dynamics.diffusion = 0.0f;
+    scene.dynamics.max_age = 2.0f;
+    scene.separation.enabled = false;
+    scene.fire.particles_per_segment = 0;
+    auto backend = make_serial_backend();
+    Simulation sim(scene, *backend);
+    for (int f = 0; f < 20; ++f) sim.step();
+    const float emitter_x = scene.emitters[0].position.at(sim.time() - 1.0 / scene.fps).x;
+    double sum = 0.0;
+    int n = 0;
+    for (const SplinePoint& point : sim.splines()[0].points) {
+        const double age = (point.age - scene.dynamics.start_age.at(0.0)) / scene.dynamics.aging.at(0.0);
+        if (age < 0.1) continue;
+        sum += (emitter_x - point.position.x) / age;
+        ++n;
+    }
+    EXPECT_GT(n, 5);
+    return sum / n;
+}
+
+TEST(Dynamics, MovingTorchTrailsAtVAgeInTheEmitterFrame)
+{
+    EXPECT_NEAR(trail_per_age(SourceFrame::emitter), 1.5, 0.15);
+    EXPECT_NEAR(trail_per_age(SourceFrame::thesis), 3.0, 0.3);
 }
 
 }  // namespace
