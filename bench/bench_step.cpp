@@ -1,5 +1,6 @@
 // The whole simulation step (no rendering, no files) of the thesis' case: one
-// emitter, one spline, ~15 segments alive, 100,000 candidates per segment.
+// emitter, one spline, ~15 segments alive, 100,000 candidates per segment;
+// coherent fire particles (the default), and the thesis' redrawn ones.
 #include "bench/bench_common.h"
 
 #include "core/model/scene.h"
@@ -9,9 +10,10 @@ namespace dragonfire::bench {
 using namespace dragonfire::core;
 namespace {
 
-Scene thesis_scene()
+Scene thesis_scene(FireSampling sampling)
 {
     Scene s;
+    s.fire.sampling = sampling;
     s.fps = 24.0;
     s.substeps = 2;
     s.fire.particles_per_segment = 100000;
@@ -39,23 +41,27 @@ Scene thesis_scene()
 void register_step_benchmarks()
 {
     for (const NamedBackend& b : backends()) {
-        const std::string name = "step/" + b.name + "/thesis";
-        benchmark::RegisterBenchmark(name.c_str(), [b](benchmark::State& state) {
-            Simulation sim(thesis_scene(), *b.backend);
-            for (int i = 0; i < 40; ++i) sim.step();  // grow to the steady 15 segments
-            std::int64_t particles = 0, segments = 0;
-            for (auto _ : state) {
-                state.SetIterationTime(timed([&] { sim.step(); }));
-                particles += std::int64_t(sim.stats().fire_particles);
-                segments += sim.stats().segments;
-            }
-            // Items: steps. Bytes: the fire particles written (20 B each), the
-            // bulk of a step's output; spline points are a few hundred.
-            state.SetItemsProcessed(state.iterations());
-            state.SetBytesProcessed(particles * 20);
-            state.counters["segments"] = double(segments) / double(state.iterations());
-            state.counters["fire_particles"] = double(particles) / double(state.iterations());
-        })->UseManualTime()->Unit(benchmark::kMillisecond);
+        for (FireSampling sampling : {FireSampling::coherent, FireSampling::redraw}) {
+            const std::string name =
+                "step/" + b.name + (sampling == FireSampling::coherent ? "/thesis" : "/thesis_redraw");
+            benchmark::RegisterBenchmark(name.c_str(), [b, sampling](benchmark::State& state) {
+                Simulation sim(thesis_scene(sampling), *b.backend);
+                for (int i = 0; i < 40; ++i) sim.step();  // grow to the steady 15 segments
+                std::int64_t particles = 0, segments = 0;
+                for (auto _ : state) {
+                    state.SetIterationTime(timed([&] { sim.step(); }));
+                    particles += std::int64_t(sim.stats().fire_particles);
+                    segments += sim.stats().segments;
+                }
+                // Items: steps. Bytes: the fire particles written (40 B each:
+                // eight floats and the 64-bit id), the bulk of a step's output;
+                // spline points are a few hundred.
+                state.SetItemsProcessed(state.iterations());
+                state.SetBytesProcessed(particles * 40);
+                state.counters["segments"] = double(segments) / double(state.iterations());
+                state.counters["fire_particles"] = double(particles) / double(state.iterations());
+            })->UseManualTime()->Unit(benchmark::kMillisecond);
+        }
     }
 }
 

@@ -1,5 +1,5 @@
-/* One fire-particle candidate (thesis 4.4 step 4, 4.7 and Algorithm 5.6): the
- * loop body shared by every backend. */
+/* One fire particle (thesis 4.4 step 4, 4.7 and Algorithm 5.6), redrawn or
+ * coherent: the loop body shared by every backend. */
 #ifndef DF_FIRE_H
 #define DF_FIRE_H
 #include "df_rng.h"
@@ -53,7 +53,97 @@ DF_INLINE void df_fire_map(DF_GLOBAL_CONST float* table, float radius, float cx,
     *age = table[a + DF_T_AGE] * g + table[b + DF_T_AGE] * f;
 }
 
-/* The whole candidate: returns 1 and fills the particle when accepted. */
+/* Maps a coherent particle: its centre on the smoothed centreline at arc
+ * fraction cy, its offset (cx, cz) in the smoothed frame (m, k); temperature
+ * and age from the table. */
+DF_INLINE void df_fire_map_coherent(DF_GLOBAL_CONST float* table, DF_GLOBAL_CONST float* frames, float radius,
+                                    float cx, float cy, float cz, float* x, float* y, float* z, float* temperature,
+                                    float* age)
+{
+    float s = cy * (float)(DF_TABLE_SIZE - 1);
+    df_i32 j = df_clampi((df_i32)s, 0, DF_TABLE_SIZE - 2);
+    float f = s - (float)j;
+    float g = 1.0f - f;
+    df_i32 a = j * DF_FRAME_STRIDE;
+    df_i32 b = a + DF_FRAME_STRIDE;
+    float ox = radius * cx, oz = radius * cz;
+    float mx = frames[a + DF_F_MX] * g + frames[b + DF_F_MX] * f,
+          my = frames[a + DF_F_MX + 1] * g + frames[b + DF_F_MX + 1] * f,
+          mz = frames[a + DF_F_MX + 2] * g + frames[b + DF_F_MX + 2] * f;
+    float kx = frames[a + DF_F_KX] * g + frames[b + DF_F_KX] * f,
+          ky = frames[a + DF_F_KX + 1] * g + frames[b + DF_F_KX + 1] * f,
+          kz = frames[a + DF_F_KX + 2] * g + frames[b + DF_F_KX + 2] * f;
+    *x = (frames[a + DF_F_PX] * g + frames[b + DF_F_PX] * f) + ox * mx + oz * kx;
+    *y = (frames[a + DF_F_PX + 1] * g + frames[b + DF_F_PX + 1] * f) + ox * my + oz * ky;
+    *z = (frames[a + DF_F_PX + 2] * g + frames[b + DF_F_PX + 2] * f) + ox * mz + oz * kz;
+    df_i32 ta = j * DF_TABLE_STRIDE;
+    df_i32 tb = ta + DF_TABLE_STRIDE;
+    *temperature = table[ta + DF_T_TEMPERATURE] * g + table[tb + DF_T_TEMPERATURE] * f;
+    *age = table[ta + DF_T_AGE] * g + table[tb + DF_T_AGE] * f;
+}
+
+/* The arc fraction where the gas is `age` old, from an age map; ages outside
+ * the spline clamp to its base or tip. */
+DF_INLINE float df_fire_arc_at_age(DF_GLOBAL_CONST float* map, float lo, float scale, float age)
+{
+    float s = df_clampf((age - lo) * scale, 0.0f, (float)(DF_AGE_MAP_SIZE - 1));
+    df_i32 j = df_clampi((df_i32)s, 0, DF_AGE_MAP_SIZE - 2);
+    float f = s - (float)j;
+    return map[j] * (1.0f - f) + map[j + 1] * f;
+}
+
+/* Velocity (m/s) of a particle at (cx, cz) across the flame in gas of age
+ * `age`: the motion of that gas over the coming frame, estimated without the
+ * next skeleton. In a steady flame the gas will then be where the gas one
+ * frame older is now, and that gas was where ours is one frame earlier: so
+ *   v dt = p(age + aging dt) - p_prev(age),
+ * the last step of the gas one frame older (one gas parcel's step; a
+ * difference of two parcels at one instant would add their independent
+ * Brownian offsets). Zero when the request carries no age maps. */
+DF_INLINE void df_fire_velocity(DF_GLOBAL_CONST float* tables, const df_fire_spline* sp, float age, float cx,
+                                float cz, float* vx, float* vy, float* vz)
+{
+    if (!(sp->flags & DF_FIRE_VELOCITY)) {
+        *vx = 0.0f;
+        *vy = 0.0f;
+        *vz = 0.0f;
+        return;
+    }
+    float u = df_fire_arc_at_age(tables + sp->map_offset, sp->age_lo, sp->age_scale, age + sp->aging * sp->dt);
+    float up = df_fire_arc_at_age(tables + sp->prev_map_offset, sp->prev_age_lo, sp->prev_age_scale, age);
+    float ax, ay, az, px, py, pz, t, a;
+    if (sp->flags & DF_FIRE_COHERENT) {
+        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, cx, u, cz, &ax, &ay,
+                             &az, &t, &a);
+        df_fire_map_coherent(tables + sp->prev_table_offset, tables + sp->prev_frame_offset, sp->radius, cx, up, cz,
+                             &px, &py, &pz, &t, &a);
+    } else {
+        df_fire_map(tables + sp->table_offset, sp->radius, cx, u, cz, &ax, &ay, &az, &t, &a);
+        df_fire_map(tables + sp->prev_table_offset, sp->radius, cx, up, cz, &px, &py, &pz, &t, &a);
+    }
+    float inv = 1.0f / sp->dt;
+    *vx = (ax - px) * inv;
+    *vy = (ay - py) * inv;
+    *vz = (az - pz) * inv;
+}
+
+/* The whole redrawn candidate: returns 1 and fills the particle when
+ * accepted. Its id's low half is the candidate index. */
+DF_INLINE df_i32 df_fire_candidate_full(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST float* profiles,
+                                        const df_fire_spline* sp, df_u32 candidate, float* x, float* y, float* z,
+                                        float* temperature, float* age, float* vx, float* vy, float* vz,
+                                        df_u32* id_low)
+{
+    float cx, cy, cz;
+    df_fire_candidate_point(sp->key, candidate, &cx, &cy, &cz);
+    df_i32 ok = df_fire_accept(profiles + sp->profile_offset, sp->profile_size, cx, cy, cz);
+    df_fire_map(tables + sp->table_offset, sp->radius, cx, cy, cz, x, y, z, temperature, age);
+    df_fire_velocity(tables, sp, *age, cx, cz, vx, vy, vz);
+    *id_low = candidate;
+    return ok;
+}
+
+/* The redrawn candidate without velocity or id (thesis form). */
 DF_INLINE df_i32 df_fire_candidate(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST float* profiles,
                                    const df_fire_spline* sp, df_u32 candidate,
                                    float* x, float* y, float* z, float* temperature, float* age)
@@ -63,6 +153,64 @@ DF_INLINE df_i32 df_fire_candidate(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONS
     df_i32 ok = df_fire_accept(profiles + sp->profile_offset, sp->profile_size, cx, cy, cz);
     df_fire_map(tables + sp->table_offset, sp->radius, cx, cy, cz, x, y, z, temperature, age);
     return ok;
+}
+
+/* Coherent particle first + i of a spline (docs/model.md "Coherent fire
+ * particles"): its place across the flame, (cx, cz) in [-1, 1]^2, is hashed
+ * from (key, particle index) and never changes; its height is where the gas of
+ * its age is on this frame's curve. It exists while that height lies inside
+ * the rotated profile, so the set matches the thesis' rejection sampling at
+ * every instant. Returns 1 when the particle exists this frame. */
+DF_INLINE df_i32 df_fire_coherent(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST float* profiles,
+                                  const df_fire_spline* sp, df_u32 i, float* x, float* y, float* z,
+                                  float* temperature, float* age, float* vx, float* vy, float* vz, df_u32* id_low)
+{
+    df_u32 k = sp->first + i;
+    df_u32 h = df_mix(sp->key, k);
+    float cx = 2.0f * df_uniform(h) - 1.0f;
+    float cz = 2.0f * df_uniform(df_hash(h ^ 0xb5297a4du)) - 1.0f;
+    float tau = sp->tau_first - (float)i * sp->birth_interval;
+    float gas_age = sp->start_age + sp->aging * tau;
+    float u = df_fire_arc_at_age(tables + sp->map_offset, sp->age_lo, sp->age_scale, gas_age);
+    df_i32 ok = df_fire_accept(profiles + sp->profile_offset, sp->profile_size, cx, u, cz);
+    df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, cx, u, cz, x, y, z,
+                         temperature, age);
+    df_fire_velocity(tables, sp, gas_age, cx, cz, vx, vy, vz);
+    *id_low = k;
+    return ok;
+}
+
+/* Either form, as the spline's flags say. */
+DF_INLINE df_i32 df_fire_particle(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST float* profiles,
+                                  const df_fire_spline* sp, df_u32 i, float* x, float* y, float* z,
+                                  float* temperature, float* age, float* vx, float* vy, float* vz, df_u32* id_low)
+{
+    if (sp->flags & DF_FIRE_COHERENT)
+        return df_fire_coherent(tables, profiles, sp, i, x, y, z, temperature, age, vx, vy, vz, id_low);
+    return df_fire_candidate_full(tables, profiles, sp, i, x, y, z, temperature, age, vx, vy, vz, id_low);
+}
+
+/* The velocity of candidate i alone, from the same inputs df_fire_particle
+ * derives (so the same bits): backends that compute it only for the accepted
+ * candidates, after compaction, call this. */
+DF_INLINE void df_fire_particle_velocity(DF_GLOBAL_CONST float* tables, const df_fire_spline* sp, df_u32 i,
+                                         float* vx, float* vy, float* vz)
+{
+    float cx, cy, cz, age;
+    if (sp->flags & DF_FIRE_COHERENT) {
+        df_u32 h = df_mix(sp->key, sp->first + i);
+        cx = 2.0f * df_uniform(h) - 1.0f;
+        cz = 2.0f * df_uniform(df_hash(h ^ 0xb5297a4du)) - 1.0f;
+        age = sp->start_age + sp->aging * (sp->tau_first - (float)i * sp->birth_interval);
+    } else {
+        df_fire_candidate_point(sp->key, i, &cx, &cy, &cz);
+        DF_GLOBAL_CONST float* table = tables + sp->table_offset;
+        float s = cy * (float)(DF_TABLE_SIZE - 1);
+        df_i32 j = df_clampi((df_i32)s, 0, DF_TABLE_SIZE - 2);
+        float f = s - (float)j;
+        age = table[j * DF_TABLE_STRIDE + DF_T_AGE] * (1.0f - f) + table[(j + 1) * DF_TABLE_STRIDE + DF_T_AGE] * f;
+    }
+    df_fire_velocity(tables, sp, age, cx, cz, vx, vy, vz);
 }
 
 #endif

@@ -26,7 +26,7 @@ typedef struct {
     float v[3];
 } df_wind;
 
-/* Everything one Euler substep of equation 4.1 needs besides the points. */
+/* Everything one substep of equation 4.1 needs besides the points. */
 typedef struct {
     float dt;                /* substep length, s */
     float wind_weight;       /* alpha */
@@ -43,8 +43,26 @@ typedef struct {
     df_u32 step;             /* frame step index */
     df_i32 substeps;
     df_i32 wind_count;
-    df_i32 pad0;
+    df_i32 buoyancy_form;    /* DF_BUOYANCY_* */
+    df_i32 integrator;       /* DF_INTEGRATOR_* */
+    float start_age;         /* s: a point's age at birth (gas time 0, McCaffrey form) */
+    float plume_acceleration; /* m/s^2: McCaffrey's continuous region, u^2 = 2 a z */
+    float plume_speed;       /* m/s: McCaffrey's intermittent-region speed */
+    float plume_height;      /* m: where McCaffrey's plume region begins */
+    df_i32 pad0;             /* to 24 members, a multiple of 16 bytes */
+    df_i32 pad1;
+    df_i32 pad2;
 } df_integrate_params;
+
+/* Buoyancy forms: eq. 3.2's beta g (T - T0) t^2 used as a velocity, or the
+ * rise along McCaffrey's centreline laws (docs/model.md, deviation 2). */
+#define DF_BUOYANCY_THESIS 0
+#define DF_BUOYANCY_MCCAFFREY 1
+
+/* Integrators of the deterministic terms of eq. 4.1 per substep. */
+#define DF_INTEGRATOR_EULER 0
+#define DF_INTEGRATOR_RK2 1
+#define DF_INTEGRATOR_RK4 2
 
 /* Arc-length table of one spline: DF_TABLE_SIZE samples evenly spaced in arc
  * length from the base (entry 0) to the tip, each DF_TABLE_STRIDE floats. */
@@ -62,16 +80,50 @@ typedef struct {
 #define DF_T_TEMPERATURE 9
 #define DF_T_AGE 10
 
-/* One spline's share of the fire-particle work (thesis 4.4 step 4). */
+/* One spline's share of the fire-particle work (thesis 4.4 step 4). Redraw
+ * (the thesis): `candidates` points drawn afresh each frame. Coherent
+ * (docs/model.md "Coherent fire particles"): candidate i is particle
+ * first + i of the spline, born at the base tau_first - i * birth_interval
+ * seconds ago; its gas age picks its arc fraction through the age map. */
+#define DF_FIRE_COHERENT 1u   /* flags: persistent particles instead of redraw */
+#define DF_FIRE_VELOCITY 2u   /* flags: age maps present, velocities computed */
+/* The step of a coherent spline's key: no redrawn frame uses it. */
+#define DF_FIRE_COHERENT_STEP 0xffffffffu
+/* Age map after each table: DF_AGE_MAP_SIZE arc fractions at evenly spaced
+ * gas ages from age_lo to age_lo + (DF_AGE_MAP_SIZE - 1) / age_scale. */
+#define DF_AGE_MAP_SIZE 256
+/* Coherent particles' frames: per table row the centreline smoothed along the
+ * arc and an offset frame (m, k) normal to it that does not twist with the
+ * spine's kinks (docs/model.md "Coherent fire particles"). */
+#define DF_FRAME_STRIDE 9
+#define DF_F_PX 0
+#define DF_F_MX 3
+#define DF_F_KX 6
 typedef struct {
-    df_u32 key;            /* df_key(seed, DF_STREAM_FIRE, step, spline id) */
-    df_u32 candidates;     /* particles_per_segment x segments */
+    df_u32 key;            /* redraw: df_key(seed, DF_STREAM_FIRE, step, spline id); coherent: step DF_FIRE_COHERENT_STEP */
+    df_u32 candidates;     /* redraw: particles_per_segment x segments; coherent: particles alive */
     df_u32 table_offset;   /* first float of this spline's table */
     df_u32 profile_offset; /* first float of the emitter's profile */
     df_u32 profile_size;   /* >= 2 samples, radius at evenly spaced heights 0..1 */
     float radius;          /* m: the profile's unit radius */
-    df_u32 pad0;
-    df_u32 pad1;
+    df_u32 spline_id;      /* high 32 bits of every particle id */
+    df_u32 flags;          /* DF_FIRE_COHERENT | DF_FIRE_VELOCITY */
+    df_u32 step;           /* frame index these records belong to */
+    df_u32 first;          /* coherent: particle index of candidate 0 (mod 2^32) */
+    float tau_first;       /* coherent: s since particle `first` was born */
+    float birth_interval;  /* coherent: s between births on this spline */
+    float start_age;       /* gas age at the base at birth, s */
+    float aging;           /* gas age per second */
+    float dt;              /* frame length, s: velocities are per this step */
+    df_u32 map_offset;     /* first float of this table's age map */
+    float age_lo;          /* age map: age of entry 0 */
+    float age_scale;       /* age map: entries per second of age (0: one age) */
+    df_u32 prev_table_offset; /* the previous frame's table of this spline (this one if none) */
+    df_u32 prev_map_offset;
+    float prev_age_lo;
+    float prev_age_scale;
+    df_u32 frame_offset;      /* coherent: first float of the smoothed frames (DF_FRAME_STRIDE per row) */
+    df_u32 prev_frame_offset; /* coherent: the previous frame's */
 } df_fire_spline;
 
 #endif

@@ -124,6 +124,10 @@ nb::dict fire_particles(PySimulation& s)
     out["z"] = numpy_copy(fire.z);
     out["temperature"] = numpy_copy(fire.temperature);
     out["age"] = numpy_copy(fire.age);
+    out["vx"] = numpy_copy(fire.vx);
+    out["vy"] = numpy_copy(fire.vy);
+    out["vz"] = numpy_copy(fire.vz);
+    out["id"] = numpy_copy(std::vector<std::uint64_t>(fire.id.begin(), fire.id.end()), {fire.id.size()});
     return out;
 }
 
@@ -263,8 +267,9 @@ void bind_simulation(nb::module_& m)
         .def_prop_ro("width", [](PySimulation& s) { return s.sim.width(); })
         .def_prop_ro("height", [](PySimulation& s) { return s.sim.height(); })
         .def("fire_particles", &fire_particles,
-             "The current frame's fire particles: a dict of 1-D float32 numpy arrays (x, y, z, temperature, age), "
-             "copies that stay valid after the next step().")
+             "The current frame's fire particles: a dict of 1-D numpy arrays, float32 x, y, z, temperature, age, "
+             "vx, vy, vz (m/s) and uint64 id (spline id << 32 | particle index; a coherent particle keeps it "
+             "across frames), copies that stay valid after the next step().")
         .def("splines", &splines,
              "The current skeleton: a list of dicts (id, emitter, separated, and numpy arrays position (N,3), "
              "velocity (N,3), temperature, age, end_point, point_id), copies.")

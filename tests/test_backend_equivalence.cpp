@@ -329,6 +329,49 @@ FireInput fire_input(std::uint32_t step)
     return in;
 }
 
+// The splines of fire_input with what velocities need: an age map (the test
+// tables' ages rise linearly from 0.1 to 0.9 s) and as the previous frame's
+// table another of the three. Coherent: particle indices from near 2^32 (they
+// wrap), one born every 0.8 s / candidates, so each spline is full.
+FireInput fire_input_moving(std::uint32_t step, bool coherent)
+{
+    FireInput in = fire_input(step);
+    const std::uint32_t table_floats = DF_TABLE_SIZE * DF_TABLE_STRIDE;
+    const std::uint32_t tables = std::uint32_t(in.tables.size()) / table_floats;
+    const std::uint32_t map = std::uint32_t(in.tables.size());
+    for (int m = 0; m < DF_AGE_MAP_SIZE; ++m) in.tables.push_back(float(m) / float(DF_AGE_MAP_SIZE - 1));
+    // Coherent frames: each table's own centreline and frame.
+    const std::uint32_t frames = std::uint32_t(in.tables.size());
+    for (std::uint32_t t = 0; t < tables; ++t)
+        for (int e = 0; e < DF_TABLE_SIZE; ++e) {
+            const float* row = &in.tables[t * table_floats + std::uint32_t(e) * DF_TABLE_STRIDE];
+            for (int c : {DF_T_PX, DF_T_PY, DF_T_PZ, DF_T_NX, DF_T_NY, DF_T_NZ, DF_T_BX, DF_T_BY, DF_T_BZ})
+                in.tables.push_back(row[c]);
+        }
+    const std::uint32_t frame_floats = DF_TABLE_SIZE * DF_FRAME_STRIDE;
+    for (std::size_t i = 0; i < in.splines.size(); ++i) {
+        df_fire_spline& s = in.splines[i];
+        s.spline_id = std::uint32_t(3 * i + 1);
+        s.flags = DF_FIRE_VELOCITY | (coherent ? DF_FIRE_COHERENT : 0u);
+        s.step = step;
+        s.map_offset = s.prev_map_offset = map;
+        s.age_lo = s.prev_age_lo = 0.1f;
+        s.age_scale = s.prev_age_scale = float(DF_AGE_MAP_SIZE - 1) / 0.8f;
+        s.prev_table_offset = ((s.table_offset / table_floats + 1u) % tables) * table_floats;
+        s.frame_offset = frames + s.table_offset / table_floats * frame_floats;
+        s.prev_frame_offset = frames + s.prev_table_offset / table_floats * frame_floats;
+        s.start_age = 0.1f;
+        s.aging = 1.0f;
+        s.dt = 1.0f / 24.0f;
+        if (!coherent) continue;
+        s.key = df_key(77u, DF_STREAM_FIRE, DF_FIRE_COHERENT_STEP, s.spline_id);
+        s.first = 4294967000u + 1000u * step;
+        s.birth_interval = 0.8f / float(std::max(s.candidates, 1u));
+        s.tau_first = 0.8f - 0.5f * s.birth_interval;
+    }
+    return in;
+}
+
 ::testing::AssertionResult fire_matches(const FireParticles& got, const FireParticles& expected,
                                         const FloatTolerance& tol)
 {
@@ -337,10 +380,12 @@ FireInput fire_input(std::uint32_t step)
     for (auto [name, g, e] : {std::tuple{"x", &got.x, &expected.x}, std::tuple{"y", &got.y, &expected.y},
                               std::tuple{"z", &got.z, &expected.z},
                               std::tuple{"temperature", &got.temperature, &expected.temperature},
-                              std::tuple{"age", &got.age, &expected.age}}) {
+                              std::tuple{"age", &got.age, &expected.age}, std::tuple{"vx", &got.vx, &expected.vx},
+                              std::tuple{"vy", &got.vy, &expected.vy}, std::tuple{"vz", &got.vz, &expected.vz}}) {
         auto r = arrays_match(name, *g, *e, tol);
         if (!r) return r;
     }
+    if (got.id != expected.id) return ::testing::AssertionFailure() << "fire particle ids differ";
     return ::testing::AssertionSuccess();
 }
 
@@ -420,6 +465,35 @@ TEST_P(BackendEquivalence, IntegrateMatchesSerial)
     }
 }
 
+// The buoyancy forms and integrators (dynamics.buoyancy, dynamics.integrator),
+// each with all four wind fields.
+TEST_P(BackendEquivalence, IntegrateOptionsMatchSerial)
+{
+    const std::vector<df_wind> winds = four_winds();
+    const FloatTolerance tol = integrate_tolerance(GetParam());
+    for (df_i32 form : {DF_BUOYANCY_THESIS, DF_BUOYANCY_MCCAFFREY}) {
+        for (df_i32 integrator : {DF_INTEGRATOR_EULER, DF_INTEGRATOR_RK2, DF_INTEGRATOR_RK4}) {
+            SCOPED_TRACE("buoyancy form " + std::to_string(form) + ", integrator " + std::to_string(integrator));
+            PointSet got = test_points(winds), expected = got;
+            df_integrate_params params = integrate_params(int(winds.size()));
+            params.buoyancy_form = form;
+            params.integrator = integrator;
+            params.start_age = 0.1f;
+            params.plume_acceleration = 23.4f;
+            params.plume_speed = 3.8f;
+            params.plume_height = 0.78f;
+            backend_->integrate(got.view(), params, winds);
+            reference_->integrate(expected.view(), params, winds);
+            EXPECT_TRUE(arrays_match("x", got.x, expected.x, tol));
+            EXPECT_TRUE(arrays_match("y", got.y, expected.y, tol));
+            EXPECT_TRUE(arrays_match("z", got.z, expected.z, tol));
+            EXPECT_TRUE(arrays_match("temperature", got.temperature, expected.temperature, tol));
+            EXPECT_TRUE(arrays_match("age", got.age, expected.age, tol));
+            EXPECT_FALSE(arrays_match("y moved", got.y, test_points(winds).y, kExact));
+        }
+    }
+}
+
 TEST_P(BackendEquivalence, GenerateFireMatchesSerial)
 {
     for (std::uint32_t step : {0u, 5u}) {
@@ -442,6 +516,25 @@ TEST_P(BackendEquivalence, GenerateFireMatchesSerial)
     // No splines at all gives no particles.
     backend_->generate_fire(FireRequest{}, got);
     EXPECT_EQ(got.size(), 0u);
+}
+
+// Redrawn particles with velocities, and coherent ones (docs/model.md
+// "Coherent fire particles"): the same bits, velocities and ids as serial.
+TEST_P(BackendEquivalence, MovingFireMatchesSerial)
+{
+    for (bool coherent : {false, true}) {
+        for (std::uint32_t step : {0u, 5u}) {
+            SCOPED_TRACE(std::string(coherent ? "coherent" : "redraw") + " step " + std::to_string(step));
+            const FireInput in = fire_input_moving(step, coherent);
+            FireParticles got, expected;
+            backend_->generate_fire(in.request(), got);
+            reference_->generate_fire(in.request(), expected);
+            ASSERT_GT(expected.size(), 10000u);
+            EXPECT_TRUE(fire_matches(got, expected, kExact));
+            const bool moving = std::any_of(expected.vy.begin(), expected.vy.end(), [](float v) { return v > 0.1f; });
+            EXPECT_TRUE(moving) << "the particles should rise";
+        }
+    }
 }
 
 TEST_P(BackendEquivalence, SplatMatchesSerial)
@@ -541,11 +634,12 @@ TEST(OpenMPDeterminism, ThreadCountsGiveIdenticalResults)
 
     const std::vector<df_wind> winds = four_winds();
     const FireInput fire = fire_input(3);
+    const FireInput moving = fire_input_moving(3, true);
     const FireParticles splats = splat_particles();
     const df_render_params params = render_params(200, 150);
 
     PointSet first_points;
-    FireParticles first_fire;
+    FireParticles first_fire, first_coherent;
     Image first_image;
     for (int threads : {1, 2, 3, 7}) {
         SCOPED_TRACE(std::to_string(threads) + " threads");
@@ -556,13 +650,15 @@ TEST(OpenMPDeterminism, ThreadCountsGiveIdenticalResults)
 
         PointSet points = test_points(winds);
         omp->integrate(points.view(), integrate_params(int(winds.size())), winds);
-        FireParticles particles;
+        FireParticles particles, coherent;
         omp->generate_fire(fire.request(), particles);
+        omp->generate_fire(moving.request(), coherent);
         Image image;
         omp->splat(splats, params, image);
         if (threads == 1) {
             first_points = points;
             first_fire = particles;
+            first_coherent = coherent;
             first_image = image;
             continue;
         }
@@ -572,6 +668,7 @@ TEST(OpenMPDeterminism, ThreadCountsGiveIdenticalResults)
         EXPECT_TRUE(arrays_match("temperature", points.temperature, first_points.temperature, kExact));
         EXPECT_TRUE(arrays_match("age", points.age, first_points.age, kExact));
         EXPECT_TRUE(fire_matches(particles, first_fire, kExact));
+        EXPECT_TRUE(fire_matches(coherent, first_coherent, kExact));
         EXPECT_TRUE(images_match(image, first_image, kExactImage));
     }
 }

@@ -3,6 +3,7 @@
 // binary (DRAGONFIRE_CLI) in a fresh temporary folder.
 #include "backends/registry.h"
 #include "core/io/output_layout.h"
+#include "core/io/ply_writer.h"
 #include "core/io/stats_writer.h"
 
 #include "tests/temp_dir.h"
@@ -478,7 +479,7 @@ TEST(CliSimulate, WritesFramesStatsAndParticlesForEveryFrame)
         EXPECT_NE(ply.find("comment dragonfire " DRAGONFIRE_VERSION " frame " + std::to_string(i + 1) + "\n"),
                   std::string::npos);
         const std::size_t payload = ply.size() - (ply.find("end_header\n") + 11);
-        EXPECT_EQ(payload, s["fire_particles"].get<std::size_t>() * 20) << "frame " << i + 1;
+        EXPECT_EQ(payload, s["fire_particles"].get<std::size_t>() * dragonfire::core::ply_vertex_bytes) << "frame " << i + 1;
     }
     EXPECT_GT(particles_total, 0u) << "the tiny scene must produce fire";
 }

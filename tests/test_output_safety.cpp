@@ -669,7 +669,7 @@ void expect_consistent(const fs::path& out, std::size_t frames, bool particles)
         for (std::size_t i = 0; i < frames; ++i) {
             const std::string ply = read_text(out / "particles" / expected[i]);
             const std::size_t count = stats[i]["fire_particles"].get<std::size_t>();
-            EXPECT_EQ(ply.size(), dragonfire::core::ply_header(count, static_cast<int>(i + 1)).size() + count * 20)
+            EXPECT_EQ(ply.size(), dragonfire::core::ply_header(count, static_cast<int>(i + 1)).size() + count * dragonfire::core::ply_vertex_bytes)
                 << expected[i] << " is complete";
         }
     }

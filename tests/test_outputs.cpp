@@ -94,6 +94,10 @@ FireParticles random_particles(std::size_t n)
         particles.z[i] = any(rng);
         particles.temperature[i] = 300.0f + 1000.0f * std::abs(any(rng));
         particles.age[i] = std::abs(any(rng));
+        particles.vx[i] = any(rng);
+        particles.vy[i] = any(rng);
+        particles.vz[i] = any(rng);
+        particles.id[i] = (std::uint64_t(rng()) << 32) | rng();
     }
     return particles;
 }
@@ -113,6 +117,11 @@ TEST(PlyWriter, HeaderListsFormatCommentVertexCountAndProperties)
               "property float z\n"
               "property float temperature\n"
               "property float age\n"
+              "property float vx\n"
+              "property float vy\n"
+              "property float vz\n"
+              "property uint spline\n"
+              "property uint id\n"
               "end_header\n");
 }
 
@@ -130,23 +139,48 @@ TEST(PlyWriter, PayloadRoundTripsBitForBitAcrossChunkBoundaries)
     EXPECT_EQ(ply.header_lines[1], "format binary_little_endian 1.0");
     EXPECT_EQ(ply.header_lines[2], "comment dragonfire " DRAGONFIRE_VERSION " frame 3");
     EXPECT_EQ(ply.vertex_count, particles.size());
-    EXPECT_EQ(ply.properties,
-              (std::vector<std::string>{"float x", "float y", "float z", "float temperature", "float age"}));
+    EXPECT_EQ(ply.properties, (std::vector<std::string>{"float x", "float y", "float z", "float temperature",
+                                                         "float age", "float vx", "float vy", "float vz",
+                                                         "uint spline", "uint id"}));
     EXPECT_EQ(ply.trailing_bytes, 0u);
     EXPECT_EQ(bytes.size(), ply_header(particles.size(), 3).size() + particles.size() * ply_vertex_bytes);
 
     std::size_t mismatches = 0;
     for (std::size_t i = 0; i < particles.size(); ++i) {
-        const float expected[5] = {particles.x[i], particles.y[i], particles.z[i], particles.temperature[i],
-                                   particles.age[i]};
-        for (int k = 0; k < 5; ++k) {
-            if (std::bit_cast<std::uint32_t>(ply.payload[i * 5 + k]) != std::bit_cast<std::uint32_t>(expected[k])) {
-                if (++mismatches <= 5) ADD_FAILURE() << "vertex " << i << " property " << k << ": got "
-                                                     << ply.payload[i * 5 + k] << ", expected " << expected[k];
+        const std::uint32_t expected[10] = {
+            std::bit_cast<std::uint32_t>(particles.x[i]),  std::bit_cast<std::uint32_t>(particles.y[i]),
+            std::bit_cast<std::uint32_t>(particles.z[i]),  std::bit_cast<std::uint32_t>(particles.temperature[i]),
+            std::bit_cast<std::uint32_t>(particles.age[i]), std::bit_cast<std::uint32_t>(particles.vx[i]),
+            std::bit_cast<std::uint32_t>(particles.vy[i]), std::bit_cast<std::uint32_t>(particles.vz[i]),
+            std::uint32_t(particles.id[i] >> 32),          std::uint32_t(particles.id[i])};
+        for (int k = 0; k < 10; ++k) {
+            const std::uint32_t got = std::bit_cast<std::uint32_t>(ply.payload[i * 10 + k]);
+            if (got != expected[k]) {
+                if (++mismatches <= 5) ADD_FAILURE() << "vertex " << i << " property " << k << ": got bits " << got
+                                                     << ", expected " << expected[k];
             }
         }
     }
     EXPECT_EQ(mismatches, 0u);
+}
+
+// Particles made elsewhere than a simulation may lack velocities and ids: they
+// are written as zero velocity and the particle's index.
+TEST(PlyWriter, AbsentVelocitiesAndIdsAreWrittenAsZeroAndIndex)
+{
+    const TempDir dir;
+    FireParticles particles = random_particles(5);
+    for (auto* v : {&particles.vx, &particles.vy, &particles.vz}) v->clear();
+    particles.id.clear();
+    const fs::path file = dir.path() / "bare.ply";
+    write_ply(particles, 1, file);
+    const ParsedPly ply = parse_ply(read_bytes(file));
+    ASSERT_EQ(ply.payload.size(), 50u);
+    for (std::size_t i = 0; i < 5; ++i) {
+        for (int k = 5; k < 8; ++k) EXPECT_EQ(ply.payload[i * 10 + k], 0.0f);
+        EXPECT_EQ(std::bit_cast<std::uint32_t>(ply.payload[i * 10 + 8]), 0u);
+        EXPECT_EQ(std::bit_cast<std::uint32_t>(ply.payload[i * 10 + 9]), std::uint32_t(i));
+    }
 }
 
 TEST(PlyWriter, ZeroParticlesGiveAValidEmptyFile)
@@ -158,7 +192,7 @@ TEST(PlyWriter, ZeroParticlesGiveAValidEmptyFile)
     EXPECT_EQ(bytes, ply_header(0, 1));
     const ParsedPly ply = parse_ply(bytes);
     EXPECT_EQ(ply.vertex_count, 0u);
-    EXPECT_EQ(ply.properties.size(), 5u);
+    EXPECT_EQ(ply.properties.size(), 10u);
     EXPECT_TRUE(ply.payload.empty());
 }
 

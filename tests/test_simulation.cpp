@@ -131,7 +131,9 @@ TEST(Simulation, HotFlamesRise)
 
 TEST(Simulation, NewPointsInheritMinusEmitterVelocity)
 {
+    // The thesis' frame: -V in the world (docs/model.md deviation 18).
     Scene scene = one_emitter();
+    scene.dynamics.source_frame = SourceFrame::thesis;
     scene.emitters[0].velocity = AnimatedVec3(glm::vec3(2.0f, 0.0f, 0.0f));
     auto backend = make_serial_backend();
     Simulation sim(scene, *backend);
@@ -142,6 +144,7 @@ TEST(Simulation, NewPointsInheritMinusEmitterVelocity)
 
     // Derived from a keyframed path: 1.2 m/s along +Z.
     Scene path = one_emitter();
+    path.dynamics.source_frame = SourceFrame::thesis;
     path.emitters[0].position =
         AnimatedVec3({{0.0, glm::vec3(0.0f)}, {1.0, glm::vec3(0.0f, 0.0f, 1.2f)}, {2.0, glm::vec3(0.0f, 0.0f, 2.4f)}});
     Simulation moving(path, *backend);
@@ -221,7 +224,9 @@ TEST(Simulation, PlumesDoNotGrowAndDieWithinTheirLifetime)
     EXPECT_GT(plumes.size(), 10u);
 }
 
-TEST(Simulation, SeparationIsCertainAboveMaxHeight)
+// Puffing (docs/model.md deviation 10): H_max limits the flame between tests,
+// and a flame breaks away only at a test.
+TEST(Simulation, MaxHeightHoldsTheFlameBetweenTests)
 {
     Scene scene = steady_flame();
     scene.separation.frequency = AnimatedFloat(0.01f);  // tests almost never due
@@ -234,7 +239,7 @@ TEST(Simulation, SeparationIsCertainAboveMaxHeight)
         breakaways += sim.stats().separations;
         ASSERT_LE(sim.stats().flame_length, 0.6 * 1.02) << "frame " << f;
     }
-    EXPECT_GT(breakaways, 5);
+    EXPECT_EQ(breakaways, 0);  // no test falls due in 10 s
 }
 
 TEST(Simulation, HostileParametersNeverProduceNonFiniteValues)

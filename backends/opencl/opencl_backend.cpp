@@ -10,6 +10,7 @@
 #include <map>
 #include <string>
 #include <string_view>
+#include <tuple>
 
 namespace dragonfire::core {
 namespace {
@@ -117,14 +118,17 @@ private:
     ClContext context_;
     ClQueue queue_;
 
-    // One integrate program per wind-field count, built on first use.
+    // One integrate program per (wind-field count, buoyancy form, integrator),
+    // built on first use: each is a build-time constant of the kernel.
     struct IntegrateProgram {
         ClProgram program;
         ClKernel kernel;
         std::size_t group = 64;
     };
-    const IntegrateProgram& integrate_program(int wind_count);
-    std::map<int, IntegrateProgram> integrate_programs_;
+    using IntegrateVariant = std::tuple<int, int, int>;
+    const IntegrateProgram& integrate_program(int wind_count, int buoyancy_form = DF_BUOYANCY_THESIS,
+                                              int integrator = DF_INTEGRATOR_EULER);
+    std::map<IntegrateVariant, IntegrateProgram> integrate_programs_;
     ClProgram fire_program_, splat_program_, scan_program_;
     ClKernel scan_;
     ClKernel fire_candidates_, fire_ranks_, fire_compact_;
@@ -144,7 +148,8 @@ private:
     DeviceArray winds_;
     // Fire: inputs, per-candidate slots, per-group counts/offsets, output.
     DeviceArray fire_splines_, fire_group_spline_, fire_group_first_, fire_tables_, fire_profiles_;
-    DeviceArray fire_slot_[5], fire_accepted_, fire_rank_, fire_group_count_, fire_offset_, fire_out_[5];
+    // Slots: x y z temperature age and the id's low half; out: those floats, vx vy vz, then the 64-bit ids.
+    DeviceArray fire_slot_[6], fire_accepted_, fire_rank_, fire_group_count_, fire_offset_, fire_out_[8], fire_out_id_;
     std::vector<df_u32> group_spline_host_, group_first_host_;
     // Splat: particles in, fixed-point sums, RGBA out.
     DeviceArray splat_particle_[5], splat_sums_, splat_rgba_;
@@ -344,23 +349,28 @@ std::uint64_t OpenCLBackendImpl::buffer_bytes() const
         add(*a);
     for (const DeviceArray& a : fire_slot_) add(a);
     for (const DeviceArray& a : fire_out_) add(a);
+    add(fire_out_id_);
     for (const DeviceArray& a : splat_particle_) add(a);
     return total;
 }
 
 // Integrate -----------------------------------------------------------------
 
-const OpenCLBackendImpl::IntegrateProgram& OpenCLBackendImpl::integrate_program(int wind_count)
+const OpenCLBackendImpl::IntegrateProgram& OpenCLBackendImpl::integrate_program(int wind_count, int buoyancy_form,
+                                                                                 int integrator)
 {
-    auto it = integrate_programs_.find(wind_count);
+    const IntegrateVariant variant{wind_count, buoyancy_form, integrator};
+    auto it = integrate_programs_.find(variant);
     if (it != integrate_programs_.end()) return it->second;
     IntegrateProgram p;
-    p.program = build_embedded("integrate.cl", "-DDF_WIND_COUNT=" + std::to_string(wind_count));
+    p.program = build_embedded("integrate.cl", "-DDF_WIND_COUNT=" + std::to_string(wind_count) +
+                                                   " -DDF_BUOYANCY_FORM=" + std::to_string(buoyancy_form) +
+                                                   " -DDF_INTEGRATOR=" + std::to_string(integrator));
     p.kernel = kernel(p.program, "df_integrate_points");
     std::size_t limit = 1;
     clGetKernelWorkGroupInfo(p.kernel.get(), device_.device, CL_KERNEL_WORK_GROUP_SIZE, sizeof limit, &limit, nullptr);
     p.group = group_size_for(limit);
-    return integrate_programs_.emplace(wind_count, std::move(p)).first->second;
+    return integrate_programs_.emplace(variant, std::move(p)).first->second;
 }
 
 void OpenCLBackendImpl::integrate(const PointArrays& p, const df_integrate_params& params,
@@ -386,7 +396,7 @@ void OpenCLBackendImpl::integrate(const PointArrays& p, const df_integrate_param
     upload(point_id_, p.point_id, bytes);
     upload(winds_, winds.data(), wind_bytes);
 
-    const IntegrateProgram& program = integrate_program(params.wind_count);
+    const IntegrateProgram& program = integrate_program(params.wind_count, params.buoyancy_form, params.integrator);
     const ClKernel& k = program.kernel;
     for (cl_uint i = 0; i < 5; ++i) arg(k, i, point_[i]);
     for (cl_uint i = 0; i < 3; ++i) arg(k, 5 + i, point_velocity_[i]);
@@ -432,8 +442,9 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
     upload(fire_group_first_, group_first_host_.data(), groups * sizeof(df_u32));
     upload(fire_tables_, request.tables.data(), request.tables.size_bytes());
     upload(fire_profiles_, request.profiles.data(), request.profiles.size_bytes());
-    for (DeviceArray& a : fire_slot_) reserve(a, slots * sizeof(float));
+    for (DeviceArray& a : fire_slot_) reserve(a, slots * sizeof(float));  // 4 bytes each, ids included
     for (DeviceArray& a : fire_out_) reserve(a, slots * sizeof(float));
+    reserve(fire_out_id_, slots * sizeof(cl_ulong));
     reserve(fire_accepted_, slots * sizeof(cl_uchar));
     reserve(fire_rank_, slots * sizeof(cl_ushort));
     reserve(fire_group_count_, groups * sizeof(cl_uint));
@@ -445,8 +456,8 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
     arg(c, 2, fire_group_first_);
     arg(c, 3, fire_tables_);
     arg(c, 4, fire_profiles_);
-    for (cl_uint i = 0; i < 5; ++i) arg(c, 5 + i, fire_slot_[i]);
-    arg(c, 10, fire_accepted_);
+    for (cl_uint i = 0; i < 6; ++i) arg(c, 5 + i, fire_slot_[i]);
+    arg(c, 11, fire_accepted_);
     launch(c, slots, fire_group_, "clEnqueueNDRangeKernel df_fire_candidates");
 
     const ClKernel& r = fire_ranks_;
@@ -459,10 +470,15 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
     exclusive_scan(fire_group_count_, fire_offset_, groups);
 
     const ClKernel& m = fire_compact_;
-    for (cl_uint i = 0; i < 5; ++i) arg(m, i, fire_slot_[i]);
-    arg(m, 5, fire_rank_);
-    arg(m, 6, fire_offset_);
-    for (cl_uint i = 0; i < 5; ++i) arg(m, 7 + i, fire_out_[i]);
+    for (cl_uint i = 0; i < 6; ++i) arg(m, i, fire_slot_[i]);
+    arg(m, 6, fire_rank_);
+    arg(m, 7, fire_offset_);
+    arg(m, 8, fire_splines_);
+    arg(m, 9, fire_group_spline_);
+    arg(m, 10, fire_group_first_);
+    arg(m, 11, fire_tables_);
+    for (cl_uint i = 0; i < 8; ++i) arg(m, 12 + i, fire_out_[i]);
+    arg(m, 20, fire_out_id_);
     launch(m, slots, fire_group_, "clEnqueueNDRangeKernel df_fire_compact");
 
     cl_uint accepted = 0;
@@ -471,8 +487,11 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
                                  sizeof accepted, &accepted, 0, nullptr, nullptr),
              "clEnqueueReadBuffer (fire particle count)");
     out.resize(accepted);
-    void* const columns[5] = {out.x.data(), out.y.data(), out.z.data(), out.temperature.data(), out.age.data()};
-    download_all(fire_out_, columns, 5, accepted * sizeof(float));
+    void* const columns[8] = {out.x.data(),  out.y.data(),  out.z.data(),  out.temperature.data(),
+                              out.age.data(), out.vx.data(), out.vy.data(), out.vz.data()};
+    download_all(fire_out_, columns, 8, accepted * sizeof(float));
+    void* const ids[1] = {out.id.data()};
+    download_all(&fire_out_id_, ids, 1, accepted * sizeof(cl_ulong));
 }
 
 // Splat ---------------------------------------------------------------------

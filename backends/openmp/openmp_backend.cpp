@@ -75,6 +75,22 @@ __attribute__((always_inline)) inline void add_wind(const df_wind& field, int n,
     }
 }
 
+// The non-wind terms of one Euler substep over a block, kForm the buoyancy form.
+template <df_i32 kForm>
+__attribute__((always_inline)) inline void integrate_terms(int n, float* x, float* y, float* z, float* T, float* a,
+                                                           const float* wx, const float* wy, const float* wz,
+                                                           const float* vx, const float* vy, const float* vz,
+                                                           const df_u32* key, df_u32 substep,
+                                                           const df_integrate_params& params)
+{
+    df_integrate_params P = params;
+    P.buoyancy_form = kForm;
+#pragma omp simd
+    for (int i = 0; i < n; ++i)
+        df_integrate_terms(&x[i], &y[i], &z[i], &T[i], &a[i], wx[i], wy[i], wz[i], vx[i], vy[i], vz[i], key[i],
+                           substep, &P);
+}
+
 // Every substep of one block of at most kBlock points, in place. Flattened:
 // the shared bodies are only `static inline` on the host, and a body GCC
 // declines to inline cannot be vectorized.
@@ -111,10 +127,49 @@ __attribute__((flatten)) void integrate_block(const PointArrays& p, std::size_t 
             }
         }
         const df_u32 substep = static_cast<df_u32>(s);
+        // The buoyancy form as a constant, so each loop carries only its own
+        // lift arithmetic (as add_wind does with the field type).
+        if (P.buoyancy_form == DF_BUOYANCY_MCCAFFREY)
+            integrate_terms<DF_BUOYANCY_MCCAFFREY>(n, x, y, z, T, a, wx, wy, wz, vx, vy, vz, key, substep, P);
+        else
+            integrate_terms<DF_BUOYANCY_THESIS>(n, x, y, z, T, a, wx, wy, wz, vx, vy, vz, key, substep, P);
+    }
+}
+
+// Runge-Kutta substeps of one block: every stage samples every wind field, so
+// the whole substep runs per point (df_integrate_substep), the form and
+// integrator as constants.
+template <df_i32 kForm, df_i32 kIntegrator>
+__attribute__((flatten)) void integrate_block_rk(const PointArrays& p, std::size_t first, int n,
+                                                 const df_integrate_params& params, const df_wind* winds)
+{
+    df_integrate_params P = params;
+    P.buoyancy_form = kForm;
+    P.integrator = kIntegrator;
+    const df_u32 seed = P.seed;
+    for (df_i32 s = 0; s < P.substeps; ++s) {
 #pragma omp simd
-        for (int i = 0; i < n; ++i)
-            df_integrate_terms(&x[i], &y[i], &z[i], &T[i], &a[i], wx[i], wy[i], wz[i], vx[i], vy[i], vz[i], key[i],
-                               substep, &P);
+        for (int j = 0; j < n; ++j) {
+            const std::size_t i = first + static_cast<std::size_t>(j);
+            const df_u32 key = df_key(seed, DF_STREAM_DIFFUSION, p.spline_id[i], p.point_id[i]);
+            df_integrate_substep(&p.x[i], &p.y[i], &p.z[i], &p.temperature[i], &p.age[i], p.vx[i], p.vy[i], p.vz[i],
+                                 key, static_cast<df_u32>(s), &P, winds);
+        }
+    }
+}
+
+void integrate_block_any(const PointArrays& p, std::size_t first, int n, const df_integrate_params& P,
+                         const df_wind* winds)
+{
+    const bool mccaffrey = P.buoyancy_form == DF_BUOYANCY_MCCAFFREY;
+    if (P.integrator == DF_INTEGRATOR_RK2) {
+        if (mccaffrey) integrate_block_rk<DF_BUOYANCY_MCCAFFREY, DF_INTEGRATOR_RK2>(p, first, n, P, winds);
+        else integrate_block_rk<DF_BUOYANCY_THESIS, DF_INTEGRATOR_RK2>(p, first, n, P, winds);
+    } else if (P.integrator == DF_INTEGRATOR_RK4) {
+        if (mccaffrey) integrate_block_rk<DF_BUOYANCY_MCCAFFREY, DF_INTEGRATOR_RK4>(p, first, n, P, winds);
+        else integrate_block_rk<DF_BUOYANCY_THESIS, DF_INTEGRATOR_RK4>(p, first, n, P, winds);
+    } else {
+        integrate_block(p, first, n, P, winds);
     }
 }
 
@@ -137,41 +192,86 @@ struct FireChunk {
 
 // Struct-of-arrays staging buffers, one slot per candidate.
 struct FireStage {
-    std::vector<float> x, y, z, temperature, age;
+    std::vector<float> x, y, z, temperature, age, vx, vy, vz;
+    std::vector<std::uint64_t> id;
     void reserve_for(std::size_t candidates)
     {
-        for (auto* v : {&x, &y, &z, &temperature, &age}) grow(*v, candidates);
+        for (auto* v : {&x, &y, &z, &temperature, &age, &vx, &vy, &vz}) grow(*v, candidates);
+        grow(id, candidates);
     }
 };
 
 // Candidates [c0, c0 + n) of one spline, n <= kBlock: evaluated in one
 // `omp simd` loop into block-local slots, then compacted branchlessly (every
 // slot is stored, the write index advances by the accept flag) to stage slot
-// m. Returns the new m. Flattened, so df_fire_candidate is always inlined.
-__attribute__((flatten)) std::size_t fire_block(const float* tables, const float* profiles, const df_fire_spline& spline, df_u32 c0, int n,
-                       FireStage& st, std::size_t m)
+// m. Returns the new m. The spline's flags are fixed to kFlags, so each form
+// compiles to a loop with only its arithmetic (as add_wind does with types).
+// Velocities (three table lookups more) are computed afterwards for the
+// accepted particles only, about a third of the candidates. Flattened, so the
+// shared bodies are always inlined.
+template <df_u32 kFlags>
+__attribute__((flatten)) std::size_t fire_block(const float* tables, const float* profiles,
+                                                const df_fire_spline& spline, df_u32 c0, int n, FireStage& st,
+                                                std::size_t m)
 {
-    alignas(64) float bx[kBlock], by[kBlock], bz[kBlock], bt[kBlock], ba[kBlock];
+    alignas(64) float bx[kBlock], by[kBlock], bz[kBlock], bt[kBlock], ba[kBlock], bvx[kBlock], bvy[kBlock],
+        bvz[kBlock];
+    alignas(64) df_u32 bid[kBlock];
     alignas(64) df_i32 ok[kBlock];
-    const df_fire_spline sp = spline;  // a local copy: its fields become loop invariants
+    df_fire_spline sp = spline;  // a local copy: its fields become loop invariants
+    sp.flags = kFlags & ~DF_FIRE_VELOCITY;
+    const std::size_t m0 = m;
 #pragma omp simd
     for (int i = 0; i < n; ++i)
-        ok[i] = df_fire_candidate(tables, profiles, &sp, c0 + static_cast<df_u32>(i), &bx[i], &by[i], &bz[i],
-                                  &bt[i], &ba[i]);
+        ok[i] = df_fire_particle(tables, profiles, &sp, c0 + static_cast<df_u32>(i), &bx[i], &by[i], &bz[i], &bt[i],
+                                 &ba[i], &bvx[i], &bvy[i], &bvz[i], &bid[i]);
     float* __restrict ox = st.x.data();
     float* __restrict oy = st.y.data();
     float* __restrict oz = st.z.data();
     float* __restrict ot = st.temperature.data();
     float* __restrict oa = st.age.data();
+    float* __restrict ovx = st.vx.data();
+    float* __restrict ovy = st.vy.data();
+    float* __restrict ovz = st.vz.data();
+    std::uint64_t* __restrict oid = st.id.data();
+    const std::uint64_t high = fire_particle_id(sp.spline_id, 0);
     for (int i = 0; i < n; ++i) {
         ox[m] = bx[i];
         oy[m] = by[i];
         oz[m] = bz[i];
         ot[m] = bt[i];
         oa[m] = ba[i];
+        ovx[m] = bvx[i];
+        ovy[m] = bvy[i];
+        ovz[m] = bvz[i];
+        oid[m] = high | bid[i];
         m += static_cast<std::size_t>(ok[i]);
     }
+    if constexpr ((kFlags & DF_FIRE_VELOCITY) != 0) {
+        sp.flags = kFlags;
+        const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m - m0);
+        float* __restrict vx = ovx + m0;
+        float* __restrict vy = ovy + m0;
+        float* __restrict vz = ovz + m0;
+        const std::uint64_t* __restrict id = oid + m0;
+#pragma omp simd
+        for (std::ptrdiff_t j = 0; j < count; ++j)
+            df_fire_particle_velocity(tables, &sp, static_cast<df_u32>(id[j]) - sp.first, &vx[j], &vy[j], &vz[j]);
+    }
     return m;
+}
+
+// The block loop for the spline's form.
+std::size_t fire_block_any(const float* tables, const float* profiles, const df_fire_spline& spline, df_u32 c0, int n,
+                           FireStage& st, std::size_t m)
+{
+    switch (spline.flags & (DF_FIRE_COHERENT | DF_FIRE_VELOCITY)) {
+    case DF_FIRE_COHERENT | DF_FIRE_VELOCITY:
+        return fire_block<DF_FIRE_COHERENT | DF_FIRE_VELOCITY>(tables, profiles, spline, c0, n, st, m);
+    case DF_FIRE_COHERENT: return fire_block<DF_FIRE_COHERENT>(tables, profiles, spline, c0, n, st, m);
+    case DF_FIRE_VELOCITY: return fire_block<DF_FIRE_VELOCITY>(tables, profiles, spline, c0, n, st, m);
+    default: return fire_block<0u>(tables, profiles, spline, c0, n, st, m);
+    }
 }
 
 // Splatting -----------------------------------------------------------------------
@@ -224,7 +324,7 @@ public:
         for (std::ptrdiff_t b = 0; b < nb; ++b) {
             const std::size_t first = static_cast<std::size_t>(b) * kBlock;
             const int n = static_cast<int>(std::min<std::size_t>(kBlock, p.count - first));
-            integrate_block(p, first, n, P, w);
+            integrate_block_any(p, first, n, P, w);
         }
     }
 
@@ -263,7 +363,7 @@ public:
                 std::size_t m = ch.stage;
                 for (std::uint32_t done = 0; done < ch.count; done += kBlock) {
                     const int n = static_cast<int>(std::min<std::uint32_t>(kBlock, ch.count - done));
-                    m = fire_block(tables, profiles, splines[ch.spline], ch.first + done, n, stage_, m);
+                    m = fire_block_any(tables, profiles, splines[ch.spline], ch.first + done, n, stage_, m);
                 }
                 ch.accepted = m - ch.stage;
             }  // implicit barrier: every count is known
@@ -364,6 +464,18 @@ private:
                                    std::to_string(sp.profile_offset) + " does not fit " +
                                    std::to_string(request.profiles.size()) +
                                    " profile floats (expected >= 2 samples inside the profiles)");
+            if (!(sp.flags & (DF_FIRE_COHERENT | DF_FIRE_VELOCITY))) continue;
+            const std::size_t map_floats = DF_AGE_MAP_SIZE;
+            const std::size_t frame_floats = std::size_t(DF_TABLE_SIZE) * DF_FRAME_STRIDE;
+            if (std::size_t(sp.prev_table_offset) + table_floats > request.tables.size() ||
+                std::size_t(sp.map_offset) + map_floats > request.tables.size() ||
+                std::size_t(sp.prev_map_offset) + map_floats > request.tables.size() ||
+                ((sp.flags & DF_FIRE_COHERENT) &&
+                 (std::size_t(sp.frame_offset) + frame_floats > request.tables.size() ||
+                  std::size_t(sp.prev_frame_offset) + frame_floats > request.tables.size())))
+                throw BackendError(where + ": its previous table, an age map or a frame table lies outside the " +
+                                   std::to_string(request.tables.size()) +
+                                   " table floats (expected offset + size <= size)");
         }
     }
 
@@ -374,6 +486,10 @@ private:
         std::copy_n(st.z.data() + ch.stage, ch.accepted, out.z.data() + ch.offset);
         std::copy_n(st.temperature.data() + ch.stage, ch.accepted, out.temperature.data() + ch.offset);
         std::copy_n(st.age.data() + ch.stage, ch.accepted, out.age.data() + ch.offset);
+        std::copy_n(st.vx.data() + ch.stage, ch.accepted, out.vx.data() + ch.offset);
+        std::copy_n(st.vy.data() + ch.stage, ch.accepted, out.vy.data() + ch.offset);
+        std::copy_n(st.vz.data() + ch.stage, ch.accepted, out.vz.data() + ch.offset);
+        std::copy_n(st.id.data() + ch.stage, ch.accepted, out.id.data() + ch.offset);
     }
 
     int threads_;

@@ -27,10 +27,19 @@ public:
         out.resize(total);  // upper bound; trimmed below (capacity is kept)
         std::size_t n = 0;
         for (const df_fire_spline& s : request.splines) {
+            // Velocities (three table lookups) only for the accepted candidates.
+            df_fire_spline place = s;
+            place.flags &= ~DF_FIRE_VELOCITY;
             for (df_u32 c = 0; c < s.candidates; ++c) {
-                const df_i32 ok = df_fire_candidate(request.tables.data(), request.profiles.data(), &s, c, &out.x[n],
-                                                    &out.y[n], &out.z[n], &out.temperature[n], &out.age[n]);
-                n += static_cast<std::size_t>(ok);
+                df_u32 low = 0;
+                const df_i32 ok = df_fire_particle(request.tables.data(), request.profiles.data(), &place, c,
+                                                   &out.x[n], &out.y[n], &out.z[n], &out.temperature[n],
+                                                   &out.age[n], &out.vx[n], &out.vy[n], &out.vz[n], &low);
+                if (!ok) continue;
+                if (s.flags & DF_FIRE_VELOCITY)
+                    df_fire_particle_velocity(request.tables.data(), &s, c, &out.vx[n], &out.vy[n], &out.vz[n]);
+                out.id[n] = fire_particle_id(s.spline_id, low);
+                ++n;
             }
         }
         out.resize(n);

@@ -89,8 +89,9 @@ FireView Simulation::fire() const
 {
     const core::FireParticles& fire = data_->simulation->fire();
     const std::size_t n = fire.size();
-    return {{fire.x.data(), n}, {fire.y.data(), n}, {fire.z.data(), n}, {fire.temperature.data(), n},
-            {fire.age.data(), n}};
+    return {{fire.x.data(), n},   {fire.y.data(), n},  {fire.z.data(), n},  {fire.temperature.data(), n},
+            {fire.age.data(), n}, {fire.vx.data(), n}, {fire.vy.data(), n}, {fire.vz.data(), n},
+            {fire.id.data(), n}};
 }
 
 std::vector<SkeletonSpline> Simulation::skeleton() const

@@ -1,10 +1,12 @@
-// Fire particles as a binary little-endian PLY file (x y z temperature age,
-// float32), the cache format DCCs and point-cloud tools read directly.
+// Fire particles as a binary little-endian PLY file (x y z temperature age
+// vx vy vz float32, then spline id uint32 and particle id uint32), the cache
+// format DCCs and point-cloud tools read directly.
 #pragma once
 
 #include "core/model/fire_particles.h"
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <string>
 
@@ -12,8 +14,8 @@ namespace dragonfire::core {
 
 class AtomicFile;
 
-// Bytes of one vertex in the payload: five float32 properties.
-inline constexpr std::size_t ply_vertex_bytes = 5 * sizeof(float);
+// Bytes of one vertex in the payload: eight float32 and two uint32 properties.
+inline constexpr std::size_t ply_vertex_bytes = 8 * sizeof(float) + 2 * sizeof(std::uint32_t);
 
 // The complete header, ending with "end_header\n"; frame is the 1-based
 // number of the file, recorded in a comment.

@@ -14,8 +14,24 @@
 
 namespace dragonfire::core {
 
+// Buoyancy (docs/model.md deviation 2): thesis, eq. 3.2's beta_t g (T - T0) t^2
+// used as a velocity (it grows without bound); mccaffrey, the rise along
+// McCaffrey's centreline laws (accelerates, then saturates, then slows).
+enum class BuoyancyForm { thesis, mccaffrey };
+
+// The frame of a new point's inherited -V (thesis 3.4). thesis: applied in the
+// world, so a moving torch trails at 2 V age. emitter: -V relative to the
+// emitter, i.e. the gas is left at rest in the air (trails at V age).
+enum class SourceFrame { thesis, emitter };
+
+// Integrator of eq. 4.1 per substep (thesis 3.5 step 2).
+enum class Integrator { euler, rk2, rk4 };
+
 // Equation 4.1 and amortization (tables 5.1 and 5.2).
 struct DynamicsSettings {
+    std::optional<BuoyancyForm> buoyancy;   // unset: mccaffrey when an emitter has a heat-release rate, else thesis
+    SourceFrame source_frame = SourceFrame::emitter;
+    Integrator integrator = Integrator::euler;
     AnimatedFloat wind_weight{1.0f};        // alpha
     AnimatedFloat diffusion_weight{1.0f};   // beta
     AnimatedFloat source_weight{1.0f};      // gamma
@@ -39,9 +55,16 @@ struct SplineSettings {
     int sampling = 100;       // S_sampling: samples per curve piece for eq. 4.7
 };
 
+// When a breakaway test succeeds (docs/model.md deviation 10). puffing: tests
+// from H_p on, success when the flame has grown past a pinch height drawn from
+// eqs. 3.4-3.5, so flames break away about once per period 1/f. thesis: tests
+// from H_i on against eq. 3.3, whose centre |Vc|/f may lie out of reach.
+enum class SeparationRule { puffing, thesis };
+
 // Separation and flicker (sections 3.6, 4.6).
 struct SeparationSettings {
     bool enabled = true;
+    SeparationRule rule = SeparationRule::puffing;
     AnimatedFloat persistent_height{0.25f};    // H_p, m
     AnimatedFloat intermittent_height{0.55f};  // H_i, m
     AnimatedFloat max_height{0.9f};            // H_max, m
@@ -50,7 +73,13 @@ struct SeparationSettings {
 };
 
 // Fire particles (sections 3.7, 4.7).
+// coherent: persistent particles born at the base that rise with the gas
+// (docs/model.md "Coherent fire particles"); redraw: the thesis' rejection
+// sampling afresh every frame (deviation 14).
+enum class FireSampling { coherent, redraw };
+
 struct FireSettings {
+    FireSampling sampling = FireSampling::coherent;
     int particles_per_segment = 2000;   // candidates tested per segment (fire density)
     std::vector<float> profile{0.55f, 0.8f, 0.9f, 0.85f, 0.75f, 0.6f, 0.45f, 0.3f, 0.15f, 0.0f};
     AnimatedFloat radius_scale{1.0f};   // the profile's unit radius, as a multiple of the emitter radius
@@ -62,6 +91,7 @@ struct EmitterSettings {
     std::optional<AnimatedVec3> velocity;     // v, m/s; unset: derived from the position keyframes
     int splines = 1;                    // n: base splines emitted
     AnimatedFloat radius{0.05f};        // r, m
+    std::optional<float> heat_release_rate;  // Q, kW; set: calibrates heights, speed, f (core/model/calibration.h)
 };
 
 enum class WindType { uniform, source, sink, vortex };

@@ -38,9 +38,37 @@ struct PointArrays {
 // Fire-particle work of one frame: per spline its table and candidate count.
 struct FireRequest {
     std::span<const df_fire_spline> splines;
-    std::span<const float> tables;    // DF_TABLE_SIZE * DF_TABLE_STRIDE floats per spline
+    // DF_TABLE_SIZE * DF_TABLE_STRIDE floats per table; with DF_FIRE_VELOCITY or
+    // DF_FIRE_COHERENT also the age maps and the previous frame's tables the
+    // records point at (see append_fire_frame).
+    std::span<const float> tables;
     std::span<const float> profiles;  // all emitters' profiles, back to back
 };
+
+struct Scene;
+struct Spline;
+struct ResampleScratch;
+
+// Floats of one fire record's data: its arc table, its age map, then its
+// coherent particles' frames.
+inline constexpr std::size_t kFireRecordFloats =
+    std::size_t(DF_TABLE_SIZE) * (DF_TABLE_STRIDE + DF_FRAME_STRIDE) + DF_AGE_MAP_SIZE;
+
+// Appends frame `frame`'s fire records (one per spline with a segment, in
+// order) and their data for `splines`, the skeleton at the end of that frame,
+// to records/data, and returns the index of the first new one. Each links to
+// the record of the same spline id at frame - 1 already in records, if any,
+// for velocities. A frame's particles are therefore a pure function of the
+// scene, the frame and the two skeletons (docs/model.md "Coherent fire
+// particles"). lengths, if given, receives each spline's arc length by index.
+// Implemented in core/sim/simulation.cpp.
+std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spline> splines,
+                              std::vector<df_fire_spline>& records, std::vector<float>& data,
+                              ResampleScratch& scratch, float* lengths = nullptr);
+
+// Removes the first `count` records and their data (each record's data is
+// kFireRecordFloats, in record order) and shifts the others' offsets.
+void drop_fire_records(std::vector<df_fire_spline>& records, std::vector<float>& data, std::size_t count);
 
 // Thrown for every backend failure a user can act on (no device, a kernel that
 // does not build, an allocation that failed); the message says what to do.

@@ -1,6 +1,7 @@
 #include "core/sim/simulation.h"
 
 #include "core/model/arc_table.h"
+#include "core/model/calibration.h"
 #include "core/render/camera.h"
 #include "core/model/catmull_rom.h"
 #include "core/model/separation.h"
@@ -33,6 +34,15 @@ glm::vec3 base_offset(int j, int n, float radius)
     const float rho = 0.8f * radius * std::sqrt((float(j) + 0.5f) / float(n));
     const float phi = float(j) * 2.39996323f;
     return {rho * std::cos(phi), 0.0f, rho * std::sin(phi)};
+}
+
+// The emitter's motion along its keyframed path over the coming frame of
+// length h (the frame before it at the end of the path).
+glm::vec3 path_velocity(const EmitterSettings& em, double t, double h)
+{
+    const glm::vec3 a = em.position.at(t), b = em.position.at(t + h);
+    if (b != a) return (b - a) / static_cast<float>(h);
+    return (a - em.position.at(t - h)) / static_cast<float>(h);
 }
 
 }  // namespace
@@ -140,6 +150,17 @@ void Simulation::integrate(double t)
     params.aging = d.aging.at(t);
     params.seed = scene_.seed;
     params.step = static_cast<df_u32>(frames_done_);
+    // Buoyancy form, its McCaffrey rise (calibration.h) and the integrator.
+    const BuoyancyForm form = effective_buoyancy(scene_);
+    params.buoyancy_form = form == BuoyancyForm::mccaffrey ? DF_BUOYANCY_MCCAFFREY : DF_BUOYANCY_THESIS;
+    params.integrator = d.integrator == Integrator::rk4   ? DF_INTEGRATOR_RK4
+                        : d.integrator == Integrator::rk2 ? DF_INTEGRATOR_RK2
+                                                          : DF_INTEGRATOR_EULER;
+    params.start_age = d.start_age.at(t);
+    const PlumeRise plume = scene_plume(scene_, t);
+    params.plume_acceleration = plume.acceleration;
+    params.plume_speed = plume.speed;
+    params.plume_height = plume.plume_height;
     winds_.clear();
     for (const WindSettings& w : scene_.wind) winds_.push_back(make_wind(w, t));
     params.wind_count = static_cast<df_i32>(winds_.size());
@@ -198,7 +219,12 @@ void Simulation::emit(double t)
 
         SplinePoint base;
         base.position = em.position.at(t) + base_offset(emitter_slot_[si], em.splines, em.radius.at(t));
-        base.velocity = -velocity;  // thesis 3.4 / 4.4: new points inherit -V
+        // Thesis 3.4 / 4.4: new points inherit -V. The thesis applies it in the
+        // world; in the emitter's frame it is relative to the emitter, which
+        // moves along its path: gas left by a torch rests in the air, and an
+        // explicit velocity on a still emitter (a jet's mouth) blows it out.
+        base.velocity = d.source_frame == SourceFrame::thesis ? -velocity
+                                                              : path_velocity(em, t, frame_dt()) - velocity;
         base.temperature = start_temperature;
         base.age = start_age;
         base.end_point = true;
@@ -227,12 +253,7 @@ void Simulation::emit(double t)
 glm::vec3 Simulation::emitter_velocity(const EmitterSettings& em, double t) const
 {
     if (em.velocity) return em.velocity->at(t);
-    // Derived from the keyframed path: the motion over the coming frame (the
-    // frame before it at the end of the path).
-    const double h = frame_dt();
-    const glm::vec3 a = em.position.at(t), b = em.position.at(t + h);
-    if (b != a) return (b - a) / static_cast<float>(h);
-    return (a - em.position.at(t - h)) / static_cast<float>(h);
+    return path_velocity(em, t, frame_dt());
 }
 
 // Step 3: Algorithm 5.1 on every attached spline; plumes are left as cut.
@@ -259,24 +280,33 @@ void Simulation::separate_and_retire(double t)
             const EmitterSettings& em = scene_.emitters[s.emitter];
             const double f = sep.frequency ? double(sep.frequency->at(t))
                                            : breakaway_frequency(scene_.dynamics.gravity.at(t), em.radius.at(t));
-            const double h = s.segment_count() > 0 ? spline_length(s, tension, samples, scratch_) : 0.0;
-            // Tests run at the breakaway frequency while the flame reaches the
-            // intermittent region; above H_max separation is certain at once.
+            // Tests fall due once per period 1/f, only at them can a flame break
+            // away (H_max included: D = 1 above it), so the rate is at most f.
             // (At most one test per frame: a frequency above the frame rate
             // cannot be resolved by per-frame tests.)
             separation_clock_[si] += dt;
             const double period = f > 0.0 ? 1.0 / f : std::numeric_limits<double>::infinity();
             const bool test_due = separation_clock_[si] >= period;
             if (test_due) separation_clock_[si] = std::fmod(separation_clock_[si], period);
-            if (h <= hp || !(test_due || h > hmax)) continue;
-            const BreakawayDraws draw = breakaway_draws(scene_.seed, s.id, separation_tests_[si]++);
-            if (draw.test >= breakaway_probability(h, mean_speed_[si], f, hp, hi, hmax)) continue;
-            const double mu = cut_height_mean(hp, hi), sigma = cut_height_sigma(hp, hi);
-            // A cut drawn outside the flame is clamped into [H_p, 0.98 h] (the
-            // breakaway happens, the plume is never empty) and never leaves
-            // more than H_max standing: H_max is the flame's height limit.
-            const double cut = std::clamp(mu + sigma * draw.normal, hp, std::min(0.98 * h, hmax));
-            if (cut <= 0.0) continue;
+            BreakawayTest test;
+            test.rule = sep.rule;
+            test.height = s.segment_count() > 0 ? spline_length(s, tension, samples, scratch_) : 0.0;
+            test.persistent_height = hp;
+            test.intermittent_height = hi;
+            test.max_height = hmax;
+            test.mean_speed = mean_speed_[si];
+            test.frequency = f;
+            const bool tested = test_due && breakaway_tested(test);
+            const BreakawayDraws draw =
+                tested ? breakaway_draws(scene_.seed, s.id, separation_tests_[si]++) : BreakawayDraws{};
+            const double cut = tested ? breakaway_cut(test, draw) : -1.0;
+            if (cut <= 0.0) {
+                // Puffing: between tests H_max is the flame's height limit, the
+                // gas above it burns out (no plume, no breakaway).
+                if (sep.rule == SeparationRule::puffing && test.height > hmax)
+                    trim_spline(s, static_cast<float>(hmax), tension, samples, scratch_);
+                continue;
+            }
             Spline plume = split_spline(s, static_cast<float>(cut), tension, samples, scratch_);
             ++separations_this_frame_;
             if (plume.points.size() < 2) continue;
@@ -301,40 +331,208 @@ void Simulation::separate_and_retire(double t)
                    splines_.end());
 }
 
-// Step 5: arc tables in the core, candidates on the backend.
-void Simulation::generate_fire(double t)
+// Fire records ------------------------------------------------------------------
+namespace {
+
+constexpr std::size_t kTableFloats = std::size_t(DF_TABLE_SIZE) * DF_TABLE_STRIDE;
+
+// The age map of a table (df_fire_arc_at_age): arc fractions at evenly spaced
+// gas ages from the base's age to the oldest. Ages are made non-decreasing
+// from the base first (a running maximum), so the map is monotone even where
+// interpolation left a dip.
+void build_age_map(const float* table, float* map, float* lo, float* scale)
 {
-    auto phase = Clock::now();
-    const float tension = scene_.spline.tension.at(t);
-    const float radius_scale = scene_.fire.radius_scale.at(t);
-    const df_u32 profile_size = static_cast<df_u32>(profiles_.size());
-    fire_splines_.clear();
-    std::size_t tables = 0;
-    for (const Spline& s : splines_) tables += s.segment_count() > 0 ? 1 : 0;
-    tables_.resize(tables * DF_TABLE_SIZE * DF_TABLE_STRIDE);
-    lengths_.assign(splines_.size(), 0.0f);
-    std::size_t table = 0;
-    for (std::size_t si = 0; si < splines_.size(); ++si) {
-        const Spline& s = splines_[si];
+    float envelope[DF_TABLE_SIZE];
+    float running = table[DF_T_AGE];
+    for (int j = 0; j < DF_TABLE_SIZE; ++j) {
+        running = std::max(running, table[j * DF_TABLE_STRIDE + DF_T_AGE]);
+        envelope[j] = running;
+    }
+    const float a0 = envelope[0], a1 = envelope[DF_TABLE_SIZE - 1];
+    *lo = a0;
+    *scale = a1 > a0 ? float(DF_AGE_MAP_SIZE - 1) / (a1 - a0) : 0.0f;
+    int j = 0;
+    for (int m = 0; m < DF_AGE_MAP_SIZE; ++m) {
+        const float age = a0 + (a1 - a0) * float(m) / float(DF_AGE_MAP_SIZE - 1);
+        while (j < DF_TABLE_SIZE - 2 && envelope[j + 1] < age) ++j;
+        const float span = envelope[j + 1] - envelope[j];
+        const float f = span > 0.0f ? std::clamp((age - envelope[j]) / span, 0.0f, 1.0f) : 0.0f;
+        map[m] = (float(j) + f) / float(DF_TABLE_SIZE - 1);
+    }
+}
+
+// Rows each side over which coherent particles' centreline is averaged and
+// their frame's tangent taken: about 10 % of the flame's length, several control
+// points, so the Brownian kinks of single points are smoothed out.
+constexpr int kSmoothRows = 24;
+
+// Coherent particles' frames (DF_FRAME_STRIDE floats per table row): the
+// centreline averaged over rows [j - w, j + w] (w shrinking to 0 at the ends,
+// so base and tip stay where they are), the tangent as the chord over
+// [j - kSmoothRows, j + kSmoothRows], and the offset frame m = the base's
+// normal made normal to that tangent, k = tangent x m. The table's own frame
+// is used where the chord or m vanishes.
+void build_coherent_frames(const float* table, float* frames)
+{
+    const auto at = [&](int j, int c) { return table[j * DF_TABLE_STRIDE + c]; };
+    const int last = DF_TABLE_SIZE - 1;
+    double sum[3][DF_TABLE_SIZE + 1] = {};
+    for (int j = 0; j < DF_TABLE_SIZE; ++j)
+        for (int c = 0; c < 3; ++c) sum[c][j + 1] = sum[c][j] + at(j, DF_T_PX + c);
+    const glm::vec3 n0(at(0, DF_T_NX), at(0, DF_T_NY), at(0, DF_T_NZ));
+    for (int j = 0; j < DF_TABLE_SIZE; ++j) {
+        float* row = frames + j * DF_FRAME_STRIDE;
+        const int w = std::min({kSmoothRows, j, last - j});
+        for (int c = 0; c < 3; ++c)
+            row[DF_F_PX + c] = static_cast<float>((sum[c][j + w + 1] - sum[c][j - w]) / double(2 * w + 1));
+        const int lo = std::max(j - kSmoothRows, 0), hi = std::min(j + kSmoothRows, last);
+        const glm::vec3 n(at(j, DF_T_NX), at(j, DF_T_NY), at(j, DF_T_NZ));
+        const glm::vec3 b(at(j, DF_T_BX), at(j, DF_T_BY), at(j, DF_T_BZ));
+        glm::vec3 t(at(hi, DF_T_PX) - at(lo, DF_T_PX), at(hi, DF_T_PY) - at(lo, DF_T_PY), at(hi, DF_T_PZ) - at(lo, DF_T_PZ));
+        const float chord = glm::length(t);
+        t = chord > 1e-7f ? t / chord : glm::cross(n, b);
+        glm::vec3 m = n0 - glm::dot(n0, t) * t;
+        const float len = glm::length(m);
+        m = len > 1e-3f ? m / len : n;
+        const glm::vec3 k = len > 1e-3f ? glm::cross(t, m) : b;
+        for (int c = 0; c < 3; ++c) {
+            row[DF_F_MX + c] = m[c];
+            row[DF_F_KX + c] = k[c];
+        }
+    }
+}
+
+// The previous frame's record of spline `id` among records[0, end), or null.
+const df_fire_spline* find_previous(const std::vector<df_fire_spline>& records, std::size_t end, df_u32 step,
+                                    std::uint32_t id)
+{
+    for (std::size_t r = 0; r < end; ++r)
+        if (records[r].step == step && records[r].spline_id == id) return &records[r];
+    return nullptr;
+}
+
+// Coherent particles of one spline: particle k is born at the base at
+// k / rate s, so at time `now` the ones alive are those whose gas age
+// start + aging (now - k / rate) lies in the table's [lo, hi).
+void set_coherent_range(df_fire_spline& fs, double now, double rate, float lo, float hi)
+{
+    if (rate <= 0.0 || !(hi > lo)) return;
+    const double tau_lo = (double(lo) - fs.start_age) / fs.aging, tau_hi = (double(hi) - fs.start_age) / fs.aging;
+    const double k_first = std::floor(rate * (now - tau_hi)) + 1.0;
+    const double k_last = std::floor(rate * (now - tau_lo));
+    if (k_last < k_first) return;
+    const double count = std::min(k_last - k_first + 1.0, double(std::numeric_limits<df_u32>::max()));
+    fs.candidates = static_cast<df_u32>(count);
+    // Ids wrap modulo 2^32 (unique while a spline holds fewer particles).
+    fs.first = static_cast<df_u32>(static_cast<std::int64_t>(k_first));
+    fs.tau_first = static_cast<float>(now - k_first / rate);
+    fs.birth_interval = static_cast<float>(1.0 / rate);
+}
+
+}  // namespace
+
+std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spline> splines,
+                              std::vector<df_fire_spline>& records, std::vector<float>& data,
+                              ResampleScratch& scratch, float* lengths)
+{
+    // Scene values at the frame's start, the birth schedule at its end (when
+    // the skeleton is the one given).
+    const double t = frame / scene.fps, now = (frame + 1) / scene.fps;
+    const float tension = scene.spline.tension.at(t);
+    const float radius_scale = scene.fire.radius_scale.at(t);
+    const bool coherent = scene.fire.sampling == FireSampling::coherent;
+    // One segment holds `growth` frames of gas, so particles_per_segment per
+    // segment is this many births per second.
+    const double rate = double(std::max(scene.fire.particles_per_segment, 0)) * scene.fps / scene.spline.growth;
+    const df_u32 step = static_cast<df_u32>(frame);
+    const std::size_t first = records.size();
+    for (std::size_t si = 0; si < splines.size(); ++si) {
+        const Spline& s = splines[si];
         const int segments = s.segment_count();
         if (segments == 0) continue;
-        float* out = tables_.data() + table * DF_TABLE_SIZE * DF_TABLE_STRIDE;
-        lengths_[si] = build_arc_table(s, tension, scene_.spline.sampling, scratch_, out);
+        const std::size_t offset = data.size();
+        data.resize(offset + kFireRecordFloats);
+        float* table = data.data() + offset;
+        const float length = build_arc_table(s, tension, scene.spline.sampling, scratch, table);
+        if (lengths) lengths[si] = length;
         df_fire_spline fs{};
-        fs.key = df_key(scene_.seed, DF_STREAM_FIRE, static_cast<df_u32>(frames_done_), s.id);
-        fs.candidates = static_cast<df_u32>(scene_.fire.particles_per_segment) * static_cast<df_u32>(segments);
-        fs.table_offset = static_cast<df_u32>(table * DF_TABLE_SIZE * DF_TABLE_STRIDE);
+        build_age_map(table, table + kTableFloats, &fs.age_lo, &fs.age_scale);
+        if (coherent) build_coherent_frames(table, table + kTableFloats + DF_AGE_MAP_SIZE);
+        fs.spline_id = s.id;
+        fs.step = step;
+        fs.flags = DF_FIRE_VELOCITY | (coherent ? DF_FIRE_COHERENT : 0u);
+        fs.table_offset = static_cast<df_u32>(offset);
+        fs.map_offset = static_cast<df_u32>(offset + kTableFloats);
+        fs.frame_offset = static_cast<df_u32>(offset + kTableFloats + DF_AGE_MAP_SIZE);
         fs.profile_offset = 0;
-        fs.profile_size = profile_size;
-        fs.radius = scene_.emitters[s.emitter].radius.at(t) * radius_scale;
-        fire_splines_.push_back(fs);
-        ++table;
+        fs.profile_size = static_cast<df_u32>(scene.fire.profile.size());
+        fs.radius = scene.emitters[s.emitter].radius.at(t) * radius_scale;
+        fs.start_age = scene.dynamics.start_age.at(t);
+        fs.aging = scene.dynamics.aging.at(t);
+        fs.dt = static_cast<float>(1.0 / scene.fps);
+        fs.prev_table_offset = fs.table_offset;
+        fs.prev_map_offset = fs.map_offset;
+        fs.prev_frame_offset = fs.frame_offset;
+        fs.prev_age_lo = fs.age_lo;
+        fs.prev_age_scale = fs.age_scale;
+        if (const df_fire_spline* prev = find_previous(records, first, step - 1u, s.id)) {
+            fs.prev_table_offset = prev->table_offset;
+            fs.prev_map_offset = prev->map_offset;
+            fs.prev_frame_offset = prev->frame_offset;
+            fs.prev_age_lo = prev->age_lo;
+            fs.prev_age_scale = prev->age_scale;
+        }
+        if (coherent) {
+            fs.key = df_key(scene.seed, DF_STREAM_FIRE, DF_FIRE_COHERENT_STEP, s.id);
+            const float hi = fs.age_scale > 0.0f ? fs.age_lo + float(DF_AGE_MAP_SIZE - 1) / fs.age_scale : fs.age_lo;
+            set_coherent_range(fs, now, rate, fs.age_lo, hi);
+        } else {
+            fs.key = df_key(scene.seed, DF_STREAM_FIRE, step, s.id);
+            fs.candidates = static_cast<df_u32>(scene.fire.particles_per_segment) * static_cast<df_u32>(segments);
+        }
+        records.push_back(fs);
     }
+    return first;
+}
+
+void drop_fire_records(std::vector<df_fire_spline>& records, std::vector<float>& data, std::size_t count)
+{
+    count = std::min(count, records.size());
+    if (count == 0) return;
+    const std::size_t floats = std::min(data.size(), count * kFireRecordFloats);
+    records.erase(records.begin(), records.begin() + static_cast<std::ptrdiff_t>(count));
+    data.erase(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(floats));
+    const df_u32 shift = static_cast<df_u32>(floats);
+    for (df_fire_spline& r : records) {
+        r.table_offset -= shift;
+        r.map_offset -= shift;
+        r.frame_offset -= shift;
+        // The previous frame's offsets of these records pointed at what was
+        // just dropped; they are never read again, so point them at themselves.
+        r.prev_table_offset = r.table_offset;
+        r.prev_map_offset = r.map_offset;
+        r.prev_frame_offset = r.frame_offset;
+    }
+}
+
+// Step 5: arc tables and age maps in the core, particles on the backend. The
+// previous frame's records stay in fire_splines_/tables_ (before this frame's)
+// for velocities; older ones are dropped.
+void Simulation::generate_fire(double)
+{
+    auto phase = Clock::now();
+    const df_u32 previous = static_cast<df_u32>(frames_done_) - 1u;
+    std::size_t stale = 0;
+    while (stale < fire_splines_.size() && fire_splines_[stale].step != previous) ++stale;
+    drop_fire_records(fire_splines_, tables_, stale);
+    lengths_.assign(splines_.size(), 0.0f);
+    const std::size_t first =
+        append_fire_frame(scene_, frames_done_, splines_, fire_splines_, tables_, scratch_, lengths_.data());
     stats_.timings_ms.emplace_back("tables", ms_since(phase));
 
     phase = Clock::now();
     FireRequest request;
-    request.splines = fire_splines_;
+    request.splines = std::span<const df_fire_spline>(fire_splines_).subspan(first);
     request.tables = tables_;
     request.profiles = profiles_;
     backend_.generate_fire(request, fire_);

@@ -34,6 +34,10 @@ struct FireView {
     View<float> x, y, z;      // m
     View<float> temperature;  // K
     View<float> age;          // s
+    View<float> vx, vy, vz;   // m/s: the motion of the particle's gas over the coming frame
+    // Spline id << 32 | particle index: unique within a frame; a coherent
+    // particle (the default fire.sampling) keeps its id from frame to frame.
+    View<std::uint64_t> id;
     std::size_t size() const { return x.size(); }
 };
 

@@ -47,6 +47,10 @@ class FireParticles(TypedDict):
     z: npt.NDArray[np.float32]
     temperature: npt.NDArray[np.float32]
     age: npt.NDArray[np.float32]
+    vx: npt.NDArray[np.float32]
+    vy: npt.NDArray[np.float32]
+    vz: npt.NDArray[np.float32]
+    id: npt.NDArray[np.uint64]
 
 class Spline(TypedDict):
     id: int

@@ -98,17 +98,36 @@ def test_fire_particles_are_float32_copies(small_scene):
     for _ in range(3):
         sim.step()
     first = sim.fire_particles()
-    assert sorted(first) == ["age", "temperature", "x", "y", "z"]
-    for array in first.values():
-        assert array.dtype == np.float32 and array.ndim == 1 and len(array) == len(first["x"])
+    assert sorted(first) == ["age", "id", "temperature", "vx", "vy", "vz", "x", "y", "z"]
+    for name, array in first.items():
+        assert array.dtype == (np.uint64 if name == "id" else np.float32), name
+        assert array.ndim == 1 and len(array) == len(first["x"])
         assert array.flags.owndata or array.base is not None
     kept = {name: array.copy() for name, array in first.items()}
     first["x"][:] = 99.0  # writing to the copy changes nothing inside
     assert np.array_equal(sim.fire_particles()["x"], kept["x"])
     sim.step()
     # Still valid (and unchanged) after the next step: they are copies.
-    for name in ("y", "z", "temperature", "age"):
+    for name in ("y", "z", "temperature", "age", "vx", "vy", "vz", "id"):
         assert np.array_equal(first[name], kept[name])
+
+
+def test_coherent_particles_keep_their_ids_and_move_by_their_velocity(small_scene):
+    small_scene.setdefault("separation", {})["enabled"] = False
+    small_scene["dynamics"] = {**small_scene.get("dynamics", {}), "diffusion": 0.0}
+    sim = dragonfire.Simulation(dragonfire.Scene.from_dict(small_scene), backend="serial")
+    for _ in range(6):
+        sim.step()
+    before = sim.fire_particles()
+    sim.step()
+    after = sim.fire_particles()
+    assert len(np.unique(after["id"])) == len(after["id"])
+    common, i, j = np.intersect1d(before["id"], after["id"], return_indices=True)
+    assert len(common) > 0.5 * len(after["id"])
+    dt = 1.0 / small_scene.get("fps", 24)
+    for axis in "xyz":
+        predicted = before[axis][i] + before["v" + axis][i] * dt
+        assert np.allclose(after[axis][j], predicted, atol=1e-3)
 
 
 def test_splines_hold_the_skeleton(small_scene):

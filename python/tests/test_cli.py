@@ -11,20 +11,23 @@ import pytest
 
 import dragonfire
 
-PLY_FIELDS = ("x", "y", "z", "temperature", "age")
+PLY_FIELDS = ("x", "y", "z", "temperature", "age", "vx", "vy", "vz")
 
 
 def read_ply(path: pathlib.Path) -> dict[str, np.ndarray]:
-    """The CLI's binary PLY (core/io/ply_writer.cpp): 5 float32 properties per vertex."""
+    """The CLI's binary PLY (core/io/ply_writer.cpp): 8 float32 properties, then uint32 spline and id."""
     data = path.read_bytes()
     end = data.index(b"end_header\n") + len(b"end_header\n")
     header = data[:end].decode("ascii").splitlines()
     assert "format binary_little_endian 1.0" in header
     count = int(next(line for line in header if line.startswith("element vertex")).split()[2])
-    properties = [line.split()[2] for line in header if line.startswith("property float")]
-    assert tuple(properties) == PLY_FIELDS
-    table = np.frombuffer(data, dtype="<f4", offset=end).reshape(count, len(properties))
-    return {name: table[:, i] for i, name in enumerate(properties)}
+    properties = [tuple(line.split()[1:3]) for line in header if line.startswith("property ")]
+    assert properties == [("float", name) for name in PLY_FIELDS] + [("uint", "spline"), ("uint", "id")]
+    dtype = np.dtype([(name, "<f4" if kind == "float" else "<u4") for kind, name in properties])
+    table = np.frombuffer(data, dtype=dtype, offset=end, count=count)
+    out = {name: table[name] for _, name in properties}
+    out["id"] = (table["spline"].astype(np.uint64) << np.uint64(32)) | table["id"].astype(np.uint64)
+    return out
 
 
 def write_scene(tmp_path: pathlib.Path, scene: dict) -> pathlib.Path:
@@ -45,7 +48,7 @@ def test_particles_equal_the_cli_ply(cli, tmp_path, small_scene):
         sim.step()
         ply = read_ply(out / "particles" / f"particles.{frame:04d}.ply")
         mine = sim.fire_particles()
-        for name in PLY_FIELDS:
+        for name in PLY_FIELDS + ("id",):
             assert np.array_equal(mine[name], ply[name]), f"frame {frame}: {name} differs from the CLI's PLY"
         compared += len(mine["x"])
     assert compared > 0
