@@ -6,6 +6,7 @@ add_library(dragonfire_cli_commands STATIC
   interrupt.cpp
   progress.cpp
   scene_loading.cpp
+  schema_command.cpp
   simulate_command.cpp
   validate_command.cpp
 )

@@ -6,6 +6,7 @@
 #include "cli/commands.h"
 #include "cli/diagnostics.h"
 #include "cli/exit_status.h"
+#include "cli/schema_command.h"
 
 #include <CLI/CLI.hpp>
 
@@ -26,9 +27,9 @@ namespace {
 
 using namespace dragonfire::cli;
 
-const std::vector<std::string> kCommands = {"simulate", "validate", "devices"};
+const std::vector<std::string> kCommands = {"simulate", "validate", "devices", "schema"};
 const std::vector<std::string> kTopLevelOptions = {"--help", "--version"};
-constexpr const char* kExpectedCommand = "expected simulate, validate or devices";
+constexpr const char* kExpectedCommand = "expected simulate, validate, schema or devices";
 
 // An argument error: exit 2, one line ending with where help is.
 struct ArgumentError {
@@ -150,7 +151,8 @@ std::string unexpected_argument(const CLI::App& command, const std::string& extr
 {
     if (extra.empty() || extra.front() != '-')
         return echo_argument(extra) + ": unexpected argument (" + command.get_name() + " takes " +
-               (command.get_name() == "devices" ? "no arguments" : "one SCENE.json") + ")";
+               (command.get_name() == "devices" || command.get_name() == "schema" ? "no arguments" : "one SCENE.json") +
+               ")";
     std::vector<std::string> names;
     for (const CLI::Option* option : command.get_options()) {
         for (const std::string& name : option->get_lnames()) names.push_back("--" + name);
@@ -215,7 +217,7 @@ std::optional<int> check_command(int argc, char** argv)
     if (std::find(kCommands.begin(), kCommands.end(), first) != kCommands.end()) return std::nullopt;
     if (first.front() == '-')
         return report({echo_argument(first) + ": unknown option before the command" +
-                           suggestion_for(first, kTopLevelOptions, "expected a command first: simulate, validate or devices"),
+                           suggestion_for(first, kTopLevelOptions, "expected a command first: simulate, validate, schema or devices"),
                        ""});
     return report({echo_argument(first) + ": unknown command" + suggestion_for(first, kCommands, kExpectedCommand), ""});
 }
@@ -240,8 +242,17 @@ int run(int argc, char** argv)
     CLI::App* devices = app.add_subcommand("devices", "List compiled-in backends and OpenCL platforms/devices");
     devices->footer(exit_status_footer);
 
+    SchemaOptions schema_options;
+    CLI::App* schema = app.add_subcommand("schema", "Print the JSON Schema (draft 2020-12) of scene files");
+    schema->footer(exit_status_footer);
+    schema->add_flag("--markdown", schema_options.markdown,
+                     "Print the key tables of docs/scene-format.md instead, each between its markers");
+    schema->add_option("--update-doc", schema_options.update_doc,
+                       "Rewrite the generated key tables of this doc (docs/scene-format.md) in place")
+        ->type_name("FILE");
+
     // Listed under every command's --help; check_command acts on it.
-    for (CLI::App* command : {app.get_subcommand("simulate"), validate, devices})
+    for (CLI::App* command : {app.get_subcommand("simulate"), validate, devices, schema})
         command->add_flag("--version")->description("Print the version and exit");
 
     // check_command has made sure argv[1] is a command or asks for help.
@@ -257,6 +268,7 @@ int run(int argc, char** argv)
 
     if (command == "validate") return run_validate(validate_scene);
     if (command == "devices") return run_devices();
+    if (command == "schema") return run_schema(schema_options);
     SimulateOptions options;
     try {
         options = checked(simulate);

@@ -5,9 +5,12 @@ set(DRAGONFIRE_TEST_SOURCES
   test_animated.cpp
   test_arc_table.cpp
   test_backend_equivalence.cpp
+  test_breakaway.cpp
+  test_calibration.cpp
   test_catmull_rom.cpp
   test_cli.cpp
   test_cli_options.cpp
+  test_coherent_particles.cpp
   test_docs_examples.cpp
   test_dynamics.cpp
   test_fire.cpp
@@ -20,6 +23,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_public_api.cpp
   test_render.cpp
   test_rng.cpp
+  test_scene_schema.cpp
   test_scene_validation.cpp
   test_separation.cpp
   test_simulation.cpp

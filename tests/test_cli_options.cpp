@@ -247,7 +247,7 @@ TEST(CliOptions, MistypedCommandSuggestsTheNearestOne)
     EXPECT_EQ(r.err, "dragonfire: error: simulte: unknown command (did you mean simulate?); see 'dragonfire --help'\n");
     r = run_cli({"render"}, dir);
     EXPECT_EQ(r.err,
-              "dragonfire: error: render: unknown command (expected simulate, validate or devices); see "
+              "dragonfire: error: render: unknown command (expected simulate, validate, schema or devices); see "
               "'dragonfire --help'\n");
     r = run_cli({"--verison"}, dir);
     EXPECT_EQ(r.status, 2) << describe(r);

@@ -511,10 +511,13 @@ TEST(SceneValidation, HeightsMustBeOrdered)
     const SceneParseResult r =
         parse(with(R"("separation": {"persistent_height": 0.5, "intermittent_height": 0.5, "max_height": 0.4})"));
     EXPECT_TRUE(has_problem(r, "separation.intermittent_height", "0.5 is not above separation.persistent_height (0.5)"));
-    EXPECT_TRUE(has_problem(r, "separation.max_height", "0.4 is below separation.intermittent_height (0.5)"));
+    EXPECT_TRUE(has_problem(parse(with(R"("separation": {"persistent_height": 0.5, "max_height": 0.4})")),
+                            "separation.max_height", "0.4 is not above separation.persistent_height (0.5)"));
     EXPECT_TRUE(has_problem(
-        parse(with(R"("separation": {"max_height": {"keyframes": [[0, 1], [1.5, 0.3]]}})")), "separation.max_height",
-        "at t=1.5 s (expected max_height >= intermittent_height)"));
+        parse(with(R"("separation": {"max_height": {"keyframes": [[0, 1], [1.5, 0.2]]}})")), "separation.max_height",
+        "at t=1.5 s (expected max_height > persistent_height)"));
+    // Between H_p and H_i is allowed: puffing holds the flame there.
+    EXPECT_TRUE(parse(with(R"("separation": {"max_height": 0.4})")).scene.has_value());
 }
 
 TEST(SceneValidation, StartAgeMustBeBelowMaxAge)
@@ -561,8 +564,10 @@ TEST(SceneValidation, FrameEstimateCountsEveryBuffer)
     // segments = ceil(0.8 / (1 * 1 / 24)) + 2 = 22; 6 splines (3, doubled for plumes)
     const std::uint64_t segments = 22, splines = 6;
     const std::uint64_t points = segments * 4 + 1;
+    // A fire candidate: x, y, z, temperature, age, vx, vy, vz (float), id (uint64), 8 bytes of working space.
+    const std::uint64_t candidate = 8 * 4 + 8 + 8;
     const std::uint64_t expected =
-        splines * (points * 40 + 256 * 12 * 4 + 100 * segments * 28) + 10 * 20 * 16 * 3;
+        splines * (points * 40 + 256 * 12 * 4 + 100 * segments * candidate) + 10 * 20 * 16 * 3;
     EXPECT_EQ(estimate_frame_bytes(s), expected);
 }
 

@@ -20,10 +20,15 @@ std::vector<Problem> to_public(const std::vector<core::SceneProblem>& problems, 
 
 namespace {
 
-std::vector<core::SceneProblem> problems_of(const SceneData& data, core::Scene& scene)
+// The overrides are held to their keys' rules, then the whole scene is
+// validated as a file would be: a scene may have been changed since it was read.
+std::vector<core::SceneProblem> problems_of(const SceneData& data, core::Scene& scene, std::size_t& unlisted)
 {
     scene = data.scene;
-    return core::apply_overrides(scene, data.overrides);
+    unlisted = 0;
+    std::vector<core::SceneProblem> problems = core::apply_overrides(scene, data.overrides);
+    if (!problems.empty()) return problems;
+    return core::validate_scene(scene, &unlisted);
 }
 
 }  // namespace
@@ -31,8 +36,9 @@ std::vector<core::SceneProblem> problems_of(const SceneData& data, core::Scene& 
 core::Scene checked_scene(const SceneData& data)
 {
     core::Scene scene;
-    const std::vector<core::SceneProblem> problems = problems_of(data, scene);
-    if (!problems.empty()) throw SceneError(to_public(problems));
+    std::size_t unlisted = 0;
+    const std::vector<core::SceneProblem> problems = problems_of(data, scene, unlisted);
+    if (!problems.empty()) throw SceneError(to_public(problems, unlisted));
     return scene;
 }
 
@@ -81,7 +87,9 @@ Scene Scene::from_json(const std::string& json_text)
 std::vector<Problem> Scene::problems() const
 {
     core::Scene scene;
-    return detail::to_public(detail::problems_of(*data_, scene));
+    std::size_t unlisted = 0;
+    const std::vector<core::SceneProblem> problems = detail::problems_of(*data_, scene, unlisted);
+    return detail::to_public(problems, unlisted);
 }
 
 void Scene::validate() const { detail::checked_scene(*data_); }

@@ -51,6 +51,13 @@ struct TopLevelOverrides {
 // "frames" and "seed"; when there is any, `scene` is left as it was.
 std::vector<SceneProblem> apply_overrides(Scene& scene, const TopLevelOverrides& overrides);
 
+// Every problem of a scene built in code, by the same rules and with the same
+// messages and paths ("emitters[0].radius") as the same values in a file:
+// every key's type, range and vec3 rule, counts, keyframes, the cross-field
+// rules and the memory budget. `unlisted`, when given, receives the count of
+// problems beyond the kMaxListedProblems returned.
+std::vector<SceneProblem> validate_scene(const Scene& scene, std::size_t* unlisted = nullptr);
+
 // Upper bound of the memory one frame needs (spline points, arc tables, fire
 // particles, image), used to refuse scenes that would not fit before trying.
 std::uint64_t estimate_frame_bytes(const Scene& scene);
