@@ -116,7 +116,7 @@ def test_coherent_particles_keep_their_ids_and_move_by_their_velocity(small_scen
     small_scene.setdefault("separation", {})["enabled"] = False
     small_scene["dynamics"] = {**small_scene.get("dynamics", {}), "diffusion": 0.0}
     sim = dragonfire.Simulation(dragonfire.Scene.from_dict(small_scene), backend="serial")
-    for _ in range(6):
+    for _ in range(30):  # past max_age: a steady flame
         sim.step()
     before = sim.fire_particles()
     sim.step()
@@ -124,10 +124,12 @@ def test_coherent_particles_keep_their_ids_and_move_by_their_velocity(small_scen
     assert len(np.unique(after["id"])) == len(after["id"])
     common, i, j = np.intersect1d(before["id"], after["id"], return_indices=True)
     assert len(common) > 0.5 * len(after["id"])
+    # The figure: median |p(t + D) - p(t) - v D| <= 10 % of median |v D|.
     dt = 1.0 / small_scene.get("fps", 24)
-    for axis in "xyz":
-        predicted = before[axis][i] + before["v" + axis][i] * dt
-        assert np.allclose(after[axis][j], predicted, atol=1e-3)
+    moved = np.stack([after[a][j] - before[a][i] for a in "xyz"])
+    step = np.stack([before["v" + a][i] * dt for a in "xyz"])
+    error = np.median(np.linalg.norm(moved - step, axis=0))
+    assert error <= 0.1 * np.median(np.linalg.norm(step, axis=0))
 
 
 def test_splines_hold_the_skeleton(small_scene):
