@@ -1,6 +1,7 @@
 #include "cli/scene_loading.h"
 
 #include "cli/diagnostics.h"
+#include "core/io/profile_image.h"
 #include "core/scene/scene_parse.h"
 
 #include <algorithm>
@@ -33,6 +34,16 @@ void apply_command_line(SceneParseResult& result, const SceneOverrides& override
     result.problems = std::move(problems);
 }
 
+// Emitters' profile images, relative to the scene file's folder, become their
+// profiles (the scene reader opens no file).
+void resolve_images(SceneParseResult& result, const std::filesystem::path& file)
+{
+    std::vector<SceneProblem> problems = resolve_profile_images(*result.scene, file.parent_path());
+    if (problems.empty()) return;
+    result.scene.reset();
+    result.problems = std::move(problems);
+}
+
 void print_problems(const std::filesystem::path& file, const SceneParseResult& result, ProblemLines lines)
 {
     auto print = [&](const std::string& line) {
@@ -52,6 +63,7 @@ std::optional<Scene> load_scene(const std::filesystem::path& file, const SceneOv
 {
     SceneParseResult result = parse_scene_file(file);
     if (result.scene && (overrides.frames || overrides.seed)) apply_command_line(result, overrides);
+    if (result.scene) resolve_images(result, file);
     if (!result.scene) {
         print_problems(file, result, lines);
         return std::nullopt;

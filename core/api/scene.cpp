@@ -1,6 +1,9 @@
 #include "dragonfire/scene.h"
 
 #include "core/api/scene_data.h"
+#include "core/io/profile_image.h"
+
+#include <filesystem>
 
 #include <string>
 #include <utility>
@@ -54,6 +57,15 @@ core::Scene accepted(core::SceneParseResult result)
     return std::move(*result.scene);
 }
 
+// Emitters' profile images become their profiles (the scene reader opens no
+// file); relative paths are taken from `folder`.
+core::Scene with_profile_images(core::Scene scene, const std::filesystem::path& folder)
+{
+    const std::vector<core::SceneProblem> problems = core::resolve_profile_images(scene, folder);
+    if (!problems.empty()) throw SceneError(detail::to_public(problems));
+    return scene;
+}
+
 }  // namespace
 
 Scene::Scene() : data_(std::make_unique<detail::SceneData>())
@@ -73,14 +85,16 @@ Scene& Scene::operator=(Scene&&) noexcept = default;
 Scene Scene::from_file(const std::string& path)
 {
     Scene scene;
-    scene.data_->scene = accepted(core::parse_scene_file(path));
+    scene.data_->scene =
+        with_profile_images(accepted(core::parse_scene_file(path)), std::filesystem::path(path).parent_path());
     return scene;
 }
 
 Scene Scene::from_json(const std::string& json_text)
 {
     Scene scene;
-    scene.data_->scene = accepted(core::parse_scene_text(json_text));
+    // A scene given as text has no folder: relative image paths are taken from the working directory.
+    scene.data_->scene = with_profile_images(accepted(core::parse_scene_text(json_text)), {});
     return scene;
 }
 
