@@ -6,6 +6,9 @@
 #include "core/model/scene.h"
 #include "core/sim/simulation.h"
 
+#include <map>
+#include <string>
+
 namespace dragonfire::bench {
 using namespace dragonfire::core;
 namespace {
@@ -48,11 +51,15 @@ void register_step_benchmarks()
                 Simulation sim(thesis_scene(sampling), *b.backend);
                 for (int i = 0; i < 40; ++i) sim.step();  // grow to the steady 15 segments
                 std::int64_t particles = 0, segments = 0;
+                std::map<std::string, double> phase_ms;  // where a step's time goes
                 for (auto _ : state) {
                     state.SetIterationTime(timed([&] { sim.step(); }));
                     particles += std::int64_t(sim.stats().fire_particles);
                     segments += sim.stats().segments;
+                    for (const auto& [phase, ms] : sim.stats().timings_ms) phase_ms[phase] += ms;
                 }
+                for (const auto& [phase, ms] : phase_ms)
+                    state.counters["ms_" + phase] = ms / double(state.iterations());
                 // Items: steps. Bytes: the fire particles written (40 B each:
                 // eight floats and the 64-bit id), the bulk of a step's output;
                 // spline points are a few hundred.

@@ -127,20 +127,43 @@ DF_INLINE void df_fire_velocity(DF_GLOBAL_CONST float* tables, const df_fire_spl
     *vz = (az - pz) * inv;
 }
 
-/* The whole redrawn candidate: returns 1 and fills the particle when
- * accepted. Its id's low half is the candidate index. */
-DF_INLINE df_i32 df_fire_candidate_full(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST float* profiles,
-                                        const df_fire_spline* sp, df_u32 candidate, float* x, float* y, float* z,
-                                        float* temperature, float* age, float* vx, float* vy, float* vz,
-                                        df_u32* id_low)
+/* A particle in two halves, so a backend can drop the rejected ones before
+ * the costly part. The place: where the particle sits in the profile cube
+ * (cx, cz across, u the arc fraction) and the gas age its velocity reads;
+ * returns 1 when the profile holds it. Reads only the age map and the profile.
+ * Redraw: a fresh candidate point, its age comes from the table later. */
+DF_INLINE df_i32 df_fire_place(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST float* profiles,
+                               const df_fire_spline* sp, df_u32 i, float* cx, float* u, float* cz, float* gas_age)
 {
-    float cx, cy, cz;
-    df_fire_candidate_point(sp->key, candidate, &cx, &cy, &cz);
-    df_i32 ok = df_fire_accept(profiles + sp->profile_offset, sp->profile_size, cx, cy, cz);
-    df_fire_map(tables + sp->table_offset, sp->radius, cx, cy, cz, x, y, z, temperature, age);
-    df_fire_velocity(tables, sp, *age, cx, cz, vx, vy, vz);
-    *id_low = candidate;
-    return ok;
+    if (sp->flags & DF_FIRE_COHERENT) {
+        df_u32 h = df_mix(sp->key, sp->first + i);
+        *cx = 2.0f * df_uniform(h) - 1.0f;
+        *cz = 2.0f * df_uniform(df_hash(h ^ 0xb5297a4du)) - 1.0f;
+        float tau = sp->tau_first - (float)i * sp->birth_interval;
+        *gas_age = sp->start_age + sp->aging * tau;
+        *u = df_fire_arc_at_age(tables + sp->map_offset, sp->age_lo, sp->age_scale, *gas_age);
+    } else {
+        df_fire_candidate_point(sp->key, i, cx, u, cz);
+        *gas_age = 0.0f;
+    }
+    return df_fire_accept(profiles + sp->profile_offset, sp->profile_size, *cx, *u, *cz);
+}
+
+/* The other half: the placed particle mapped to the world, with its velocity
+ * (zero without DF_FIRE_VELOCITY). A redrawn particle's gas age is the
+ * table's at its height. */
+DF_INLINE void df_fire_finish(DF_GLOBAL_CONST float* tables, const df_fire_spline* sp, float cx, float u, float cz,
+                              float gas_age, float* x, float* y, float* z, float* temperature, float* age,
+                              float* vx, float* vy, float* vz)
+{
+    if (sp->flags & DF_FIRE_COHERENT) {
+        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, cx, u, cz, x, y, z,
+                             temperature, age);
+    } else {
+        df_fire_map(tables + sp->table_offset, sp->radius, cx, u, cz, x, y, z, temperature, age);
+        gas_age = *age;
+    }
+    df_fire_velocity(tables, sp, gas_age, cx, cz, vx, vy, vz);
 }
 
 /* The redrawn candidate without velocity or id (thesis form). */
@@ -155,39 +178,22 @@ DF_INLINE df_i32 df_fire_candidate(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONS
     return ok;
 }
 
-/* Coherent particle first + i of a spline (docs/model.md "Coherent fire
- * particles"): its place across the flame, (cx, cz) in [-1, 1]^2, is hashed
- * from (key, particle index) and never changes; its height is where the gas of
- * its age is on this frame's curve. It exists while that height lies inside
- * the rotated profile, so the set matches the thesis' rejection sampling at
- * every instant. Returns 1 when the particle exists this frame. */
-DF_INLINE df_i32 df_fire_coherent(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST float* profiles,
-                                  const df_fire_spline* sp, df_u32 i, float* x, float* y, float* z,
-                                  float* temperature, float* age, float* vx, float* vy, float* vz, df_u32* id_low)
-{
-    df_u32 k = sp->first + i;
-    df_u32 h = df_mix(sp->key, k);
-    float cx = 2.0f * df_uniform(h) - 1.0f;
-    float cz = 2.0f * df_uniform(df_hash(h ^ 0xb5297a4du)) - 1.0f;
-    float tau = sp->tau_first - (float)i * sp->birth_interval;
-    float gas_age = sp->start_age + sp->aging * tau;
-    float u = df_fire_arc_at_age(tables + sp->map_offset, sp->age_lo, sp->age_scale, gas_age);
-    df_i32 ok = df_fire_accept(profiles + sp->profile_offset, sp->profile_size, cx, u, cz);
-    df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, cx, u, cz, x, y, z,
-                         temperature, age);
-    df_fire_velocity(tables, sp, gas_age, cx, cz, vx, vy, vz);
-    *id_low = k;
-    return ok;
-}
-
-/* Either form, as the spline's flags say. */
+/* Candidate i of a spline, either form as its flags say (docs/model.md
+ * "Coherent fire particles"). A coherent particle's place across the flame,
+ * (cx, cz) in [-1, 1]^2, is hashed from (key, particle index) and never
+ * changes; its height is where the gas of its age is on this frame's curve. It
+ * exists while that height lies inside the rotated profile, so the set matches
+ * the thesis' rejection sampling at every instant. Returns 1 when the particle
+ * exists this frame; its id's low half is the particle (or candidate) index. */
 DF_INLINE df_i32 df_fire_particle(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST float* profiles,
                                   const df_fire_spline* sp, df_u32 i, float* x, float* y, float* z,
                                   float* temperature, float* age, float* vx, float* vy, float* vz, df_u32* id_low)
 {
-    if (sp->flags & DF_FIRE_COHERENT)
-        return df_fire_coherent(tables, profiles, sp, i, x, y, z, temperature, age, vx, vy, vz, id_low);
-    return df_fire_candidate_full(tables, profiles, sp, i, x, y, z, temperature, age, vx, vy, vz, id_low);
+    float cx, u, cz, gas_age;
+    df_i32 ok = df_fire_place(tables, profiles, sp, i, &cx, &u, &cz, &gas_age);
+    df_fire_finish(tables, sp, cx, u, cz, gas_age, x, y, z, temperature, age, vx, vy, vz);
+    *id_low = (sp->flags & DF_FIRE_COHERENT) ? sp->first + i : i;
+    return ok;
 }
 
 /* The velocity of candidate i alone, from the same inputs df_fire_particle
