@@ -88,15 +88,18 @@ df_integrate_params scene_params(const Scene& s, int wind_count)
 }  // namespace
 
 // The thesis' Euler + t^2 buoyancy (the default), and the options: McCaffrey's
-// rise, and RK4 (four wind samples per substep, so about 4x the work).
+// rise, RK4 (four wind samples per substep, so about 4x the work), and LF02's
+// level-1 flow noise (noise.flow at its defaults) with Euler.
 struct Variant {
     const char* name;
     df_i32 buoyancy_form;
     df_i32 integrator;
+    float flow_amplitude;
 };
-constexpr Variant kVariants[] = {{"integrate", DF_BUOYANCY_THESIS, DF_INTEGRATOR_EULER},
-                                 {"integrate-mccaffrey", DF_BUOYANCY_MCCAFFREY, DF_INTEGRATOR_EULER},
-                                 {"integrate-rk4", DF_BUOYANCY_THESIS, DF_INTEGRATOR_RK4}};
+constexpr Variant kVariants[] = {{"integrate", DF_BUOYANCY_THESIS, DF_INTEGRATOR_EULER, 0.0f},
+                                 {"integrate-mccaffrey", DF_BUOYANCY_MCCAFFREY, DF_INTEGRATOR_EULER, 0.0f},
+                                 {"integrate-rk4", DF_BUOYANCY_THESIS, DF_INTEGRATOR_RK4, 0.0f},
+                                 {"integrate-flow", DF_BUOYANCY_THESIS, DF_INTEGRATOR_EULER, 0.3f}};
 
 void register_integrate_benchmarks()
 {
@@ -109,6 +112,11 @@ void register_integrate_benchmarks()
                 df_integrate_params params = scene_params(Scene{}, int(winds.size()));
                 params.buoyancy_form = v.buoyancy_form;
                 params.integrator = v.integrator;
+                const FlowNoiseSettings flow;
+                params.time = 2.5f;
+                params.flow_amplitude = v.flow_amplitude;
+                params.flow_scale = flow.scale.at(0.0);
+                params.flow_speed = flow.speed.at(0.0);
                 Points p = start;
                 const PointArrays view{p.x.data(),  p.y.data(),  p.z.data(),         p.temperature.data(),
                                        p.age.data(), p.vx.data(), p.vy.data(),        p.vz.data(),

@@ -3,6 +3,7 @@
 #ifndef DF_INTEGRATE_H
 #define DF_INTEGRATE_H
 #include "df_math.h"
+#include "df_noise.h"
 #include "df_rng.h"
 #include "df_types.h"
 
@@ -101,6 +102,38 @@ DF_INLINE float df_mccaffrey_step(float age, const df_integrate_params* P)
     return df_mccaffrey_rise(tau + P->dt, a, ui, z2) - df_mccaffrey_rise(tau, a, ui, z2);
 }
 
+/* Whether LF02's level-1 flow noise is on: amplitude 0 skips it, so every bit
+ * stays as without it. */
+DF_INLINE df_i32 df_flow_on(const df_integrate_params* P) { return P->flow_amplitude > 0.0f; }
+
+/* Scene time at the start of substep `substep` of the frame step. */
+DF_INLINE float df_substep_time(const df_integrate_params* P, df_u32 substep)
+{
+    return P->time + (float)substep * P->dt;
+}
+
+/* Level 1 (LF02, docs/model.md "Noise levels"): the flow-noise velocity (m/s)
+ * at p and scene time t. One field for the whole scene, as the air is one:
+ * neighbouring flames sway together. Its pattern rises with the gas at
+ * flow_speed (df_flow_noise), i.e. it is carried up the flame. */
+DF_INLINE df_flow_noise_params df_flow_params(const df_integrate_params* P)
+{
+    df_flow_noise_params fp;
+    fp.amplitude = P->flow_amplitude;
+    fp.scale = P->flow_scale;
+    fp.speed = P->flow_speed;
+    fp.pad0 = 0.0f;
+    return fp;
+}
+
+DF_INLINE df_u32 df_flow_key(const df_integrate_params* P) { return df_key(P->seed, DF_STREAM_FLOW_NOISE, 0u, 0u); }
+
+DF_INLINE void df_flow_velocity(const df_integrate_params* P, float px, float py, float pz, float t, float* v)
+{
+    df_flow_noise_params fp = df_flow_params(P);
+    df_flow_noise(&fp, df_flow_key(P), px, py, pz, t, v);
+}
+
 /* delta c(T, t): eq. 3.2 with g as a magnitude so hot points rise (a velocity). */
 DF_INLINE float df_thesis_lift(float T, float t, const df_integrate_params* P)
 {
@@ -108,11 +141,13 @@ DF_INLINE float df_thesis_lift(float T, float t, const df_integrate_params* P)
 }
 
 /* Everything of one Euler substep of equation 4.1 but the wind: (wx, wy, wz)
- * is the point's summed wind displacement over this substep (eq. 4.10), and
+ * is the point's summed wind displacement over this substep (eq. 4.10),
+ * (nx, ny, nz) its flow-noise velocity (read only when df_flow_on), and
  * substep the index within the frame step (it keys the diffusion noise).
  * Split out so a backend may sum the wind fields in loops of its own. */
 DF_INLINE void df_integrate_terms(float* x, float* y, float* z, float* temperature, float* age,
                                   float wx, float wy, float wz, float vx, float vy, float vz,
+                                  float nx, float ny, float nz,
                                   df_u32 point_key, df_u32 substep, const df_integrate_params* P)
 {
     float T = *temperature, t = *age;
@@ -123,15 +158,22 @@ DF_INLINE void df_integrate_terms(float* x, float* y, float* z, float* temperatu
     df_gaussian3(df_mix(point_key, P->step * 4096u + substep), &g0, &g1, &g2);
     float diff = P->diffusion_weight * P->diffusion * T * DF_SQRT(dt);
     float drift_y = P->wind_weight * wy + diff * g1;
-    *x += P->wind_weight * wx + diff * g0 + P->source_weight * vx * dt;
+    float dx = P->wind_weight * wx + diff * g0 + P->source_weight * vx * dt;
+    float dy;
     /* thesis: the lift is a velocity; McCaffrey: an exact displacement. A
      * branch, not a select: the form is uniform (a build-time constant in the
      * OpenCL kernel and the OpenMP loops), and the serial loop skips the other. */
     if (P->buoyancy_form == DF_BUOYANCY_MCCAFFREY)
-        *y += drift_y + P->source_weight * vy * dt + P->buoyancy_weight * df_mccaffrey_step(t, P);
+        dy = drift_y + P->source_weight * vy * dt + P->buoyancy_weight * df_mccaffrey_step(t, P);
     else
-        *y += drift_y + (P->source_weight * vy + df_thesis_lift(T, t, P)) * dt;
-    *z += P->wind_weight * wz + diff * g2 + P->source_weight * vz * dt;
+        dy = drift_y + (P->source_weight * vy + df_thesis_lift(T, t, P)) * dt;
+    float dz = P->wind_weight * wz + diff * g2 + P->source_weight * vz * dt;
+    /* the flow noise is one more velocity term, added last so that with it off
+     * the sums round exactly as before */
+    df_i32 flow = df_flow_on(P);
+    *x += flow ? dx + nx * dt : dx;
+    *y += flow ? dy + ny * dt : dy;
+    *z += flow ? dz + nz * dt : dz;
     /* eqs. 4.2 and 4.3 */
     *temperature = df_maxf(T - P->cooling * dt, P->ambient_temperature);
     *age = t + P->aging * dt;
@@ -159,12 +201,12 @@ DF_INLINE void df_wind_velocity(DF_CONSTANT df_wind* w, float px, float py, floa
     *vz = uniform ? w->axis[2] * w->strength : su * w->u[2] + sv * w->v[2];
 }
 
-/* The deterministic velocity of eq. 4.1 at p for temperature T and age t:
- * alpha w + gamma V, plus the thesis' lift (the McCaffrey rise is added
- * exactly, outside the Runge-Kutta stages). */
-DF_INLINE void df_drift_velocity(float px, float py, float pz, float T, float t, float vx, float vy, float vz,
-                                 const df_integrate_params* P, DF_CONSTANT df_wind* winds, float* ox, float* oy,
-                                 float* oz)
+/* The deterministic velocity of eq. 4.1 at p for temperature T, age t and
+ * scene time ts: alpha w + gamma V + the flow noise, plus the thesis' lift
+ * (the McCaffrey rise is added exactly, outside the Runge-Kutta stages). */
+DF_INLINE void df_drift_velocity(float px, float py, float pz, float T, float t, float ts, float vx, float vy,
+                                 float vz, const df_integrate_params* P, DF_CONSTANT df_wind* winds, float* ox,
+                                 float* oy, float* oz)
 {
     float wx = 0.0f, wy = 0.0f, wz = 0.0f;
     DF_UNROLL
@@ -176,9 +218,15 @@ DF_INLINE void df_drift_velocity(float px, float py, float pz, float T, float t,
         wz += uz;
     }
     float lift = P->buoyancy_form == DF_BUOYANCY_MCCAFFREY ? 0.0f : df_thesis_lift(T, t, P);
-    *ox = P->wind_weight * wx + P->source_weight * vx;
-    *oy = P->wind_weight * wy + P->source_weight * vy + lift;
-    *oz = P->wind_weight * wz + P->source_weight * vz;
+    float bx = P->wind_weight * wx + P->source_weight * vx;
+    float by = P->wind_weight * wy + P->source_weight * vy + lift;
+    float bz = P->wind_weight * wz + P->source_weight * vz;
+    float n[3] = {0.0f, 0.0f, 0.0f};
+    df_i32 flow = df_flow_on(P);
+    if (flow) df_flow_velocity(P, px, py, pz, ts, n);
+    *ox = flow ? bx + n[0] : bx;
+    *oy = flow ? by + n[1] : by;
+    *oz = flow ? bz + n[2] : bz;
 }
 
 /* One Runge-Kutta substep (midpoint RK2 or classical RK4) of the deterministic
@@ -193,14 +241,16 @@ DF_INLINE void df_integrate_rk_substep(float* x, float* y, float* z, float* temp
     float X = *x, Y = *y, Z = *z, T = *temperature, t = *age;
     float Th = df_maxf(T - P->cooling * h, P->ambient_temperature), th = t + P->aging * h;
     float Te = df_maxf(T - P->cooling * dt, P->ambient_temperature), te = t + P->aging * dt;
+    float s0 = df_substep_time(P, substep), sh = s0 + h, se = s0 + dt;
     float k1x, k1y, k1z, k2x, k2y, k2z;
-    df_drift_velocity(X, Y, Z, T, t, vx, vy, vz, P, winds, &k1x, &k1y, &k1z);
-    df_drift_velocity(X + h * k1x, Y + h * k1y, Z + h * k1z, Th, th, vx, vy, vz, P, winds, &k2x, &k2y, &k2z);
+    df_drift_velocity(X, Y, Z, T, t, s0, vx, vy, vz, P, winds, &k1x, &k1y, &k1z);
+    df_drift_velocity(X + h * k1x, Y + h * k1y, Z + h * k1z, Th, th, sh, vx, vy, vz, P, winds, &k2x, &k2y, &k2z);
     float mx = k2x, my = k2y, mz = k2z; /* RK2: the midpoint slope */
     if (P->integrator == DF_INTEGRATOR_RK4) {
         float k3x, k3y, k3z, k4x, k4y, k4z;
-        df_drift_velocity(X + h * k2x, Y + h * k2y, Z + h * k2z, Th, th, vx, vy, vz, P, winds, &k3x, &k3y, &k3z);
-        df_drift_velocity(X + dt * k3x, Y + dt * k3y, Z + dt * k3z, Te, te, vx, vy, vz, P, winds, &k4x, &k4y,
+        df_drift_velocity(X + h * k2x, Y + h * k2y, Z + h * k2z, Th, th, sh, vx, vy, vz, P, winds, &k3x, &k3y,
+                          &k3z);
+        df_drift_velocity(X + dt * k3x, Y + dt * k3y, Z + dt * k3z, Te, te, se, vx, vy, vz, P, winds, &k4x, &k4y,
                           &k4z);
         mx = (k1x + 2.0f * k2x + 2.0f * k3x + k4x) * (1.0f / 6.0f);
         my = (k1y + 2.0f * k2y + 2.0f * k3y + k4y) * (1.0f / 6.0f);
@@ -237,7 +287,10 @@ DF_INLINE void df_integrate_substep(float* x, float* y, float* z, float* tempera
         wy += dy;
         wz += dz;
     }
-    df_integrate_terms(x, y, z, temperature, age, wx, wy, wz, vx, vy, vz, point_key, substep, P);
+    /* the flow noise at the substep's start, like the wind */
+    float n[3] = {0.0f, 0.0f, 0.0f};
+    if (df_flow_on(P)) df_flow_velocity(P, *x, *y, *z, df_substep_time(P, substep), n);
+    df_integrate_terms(x, y, z, temperature, age, wx, wy, wz, vx, vy, vz, n[0], n[1], n[2], point_key, substep, P);
 }
 
 /* Advances one point through every substep of a frame step. (vx, vy, vz) is

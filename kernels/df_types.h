@@ -49,7 +49,11 @@ typedef struct {
     float plume_acceleration; /* m/s^2: McCaffrey's continuous region, u^2 = 2 a z */
     float plume_speed;       /* m/s: McCaffrey's intermittent-region speed */
     float plume_height;      /* m: where McCaffrey's plume region begins */
-    df_i32 pad0;             /* to 24 members, a multiple of 16 bytes */
+    float time;              /* s: scene time at the start of the frame step (flow noise) */
+    float flow_amplitude;    /* m/s: LF02 level-1 flow noise A (RMS per component); 0: off */
+    float flow_scale;        /* m: L, size of the swirls */
+    float flow_speed;        /* m/s: U, the pattern rises along +Y at this speed */
+    df_i32 pad0;             /* to 28 members, a multiple of 16 bytes */
     df_i32 pad1;
     df_i32 pad2;
 } df_integrate_params;

@@ -13,11 +13,15 @@
 #ifndef DF_INTEGRATOR
 #define DF_INTEGRATOR params.integrator
 #endif
+/* 0: a program without the flow noise (its amplitude is 0); 1: with it. */
+#ifndef DF_FLOW_NOISE
+#define DF_FLOW_NOISE 1
+#endif
 
 /* The host builds one program per wind-field count (DF_WIND_COUNT), so the
  * wind loop has a fixed trip count and unrolls: PoCL leaves a kernel with a
- * loop in it scalar. The buoyancy form and integrator are build-time constants
- * too, so the unused paths fold away. Wind fields sit in __constant memory; params is passed
+ * loop in it scalar. The buoyancy form, integrator and whether the flow noise
+ * is on are build-time constants too, so the unused paths fold away. Wind fields sit in __constant memory; params is passed
  * by value. The global size is padded to a multiple of the work-group size,
  * so the index is guarded. */
 __kernel void df_integrate_points(__global float* x, __global float* y, __global float* z,
@@ -33,6 +37,7 @@ __kernel void df_integrate_points(__global float* x, __global float* y, __global
         p.wind_count = DF_WIND_COUNT;
         p.buoyancy_form = DF_BUOYANCY_FORM;
         p.integrator = DF_INTEGRATOR;
+        if (!DF_FLOW_NOISE) p.flow_amplitude = 0.0f;
         float px = x[i], py = y[i], pz = z[i], t = temperature[i], a = age[i];
         const df_u32 key = df_key(p.seed, DF_STREAM_DIFFUSION, spline_id[i], point_id[i]);
         df_integrate_substep(&px, &py, &pz, &t, &a, vx[i], vy[i], vz[i], key, substep, &p, winds);

@@ -20,6 +20,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_opencl.cpp
   test_output_safety.cpp
   test_outputs.cpp
+  test_profile_image.cpp
   test_public_api.cpp
   test_render.cpp
   test_rng.cpp

@@ -494,6 +494,41 @@ TEST_P(BackendEquivalence, IntegrateOptionsMatchSerial)
     }
 }
 
+// LF02's level-1 flow noise (noise.flow) with Euler and RK4, both buoyancy forms.
+TEST_P(BackendEquivalence, IntegrateFlowNoiseMatchesSerial)
+{
+    const std::vector<df_wind> winds = four_winds();
+    const FloatTolerance tol = integrate_tolerance(GetParam());
+    for (df_i32 form : {DF_BUOYANCY_THESIS, DF_BUOYANCY_MCCAFFREY}) {
+        for (df_i32 integrator : {DF_INTEGRATOR_EULER, DF_INTEGRATOR_RK4}) {
+            SCOPED_TRACE("buoyancy form " + std::to_string(form) + ", integrator " + std::to_string(integrator));
+            PointSet got = test_points(winds), expected = got, quiet = got;
+            df_integrate_params params = integrate_params(int(winds.size()));
+            params.buoyancy_form = form;
+            params.integrator = integrator;
+            params.start_age = 0.1f;
+            params.plume_acceleration = 23.4f;
+            params.plume_speed = 3.8f;
+            params.plume_height = 0.78f;
+            params.time = 12.625f;
+            params.flow_amplitude = 0.4f;
+            params.flow_scale = 0.15f;
+            params.flow_speed = 2.0f;
+            backend_->integrate(got.view(), params, winds);
+            reference_->integrate(expected.view(), params, winds);
+            EXPECT_TRUE(arrays_match("x", got.x, expected.x, tol));
+            EXPECT_TRUE(arrays_match("y", got.y, expected.y, tol));
+            EXPECT_TRUE(arrays_match("z", got.z, expected.z, tol));
+            EXPECT_TRUE(arrays_match("temperature", got.temperature, expected.temperature, tol));
+            EXPECT_TRUE(arrays_match("age", got.age, expected.age, tol));
+            // The noise acted: without it the points end elsewhere.
+            params.flow_amplitude = 0.0f;
+            reference_->integrate(quiet.view(), params, winds);
+            EXPECT_FALSE(arrays_match("x noise", expected.x, quiet.x, kExact));
+        }
+    }
+}
+
 TEST_P(BackendEquivalence, GenerateFireMatchesSerial)
 {
     for (std::uint32_t step : {0u, 5u}) {

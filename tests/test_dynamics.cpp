@@ -6,6 +6,7 @@
 #include "core/sim/simulation.h"
 #include "kernels/df_integrate.h"
 
+#include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -356,6 +357,121 @@ TEST(Dynamics, MovingTorchTrailsAtVAgeInTheEmitterFrame)
 {
     EXPECT_NEAR(trail_per_age(SourceFrame::emitter), 1.5, 0.15);
     EXPECT_NEAR(trail_per_age(SourceFrame::thesis), 3.0, 0.3);
+}
+
+// LF02's level-1 flow noise (docs/model.md "Noise levels") ---------------------
+
+df_integrate_params flow_params(float amplitude)
+{
+    df_integrate_params p = quiet_params();
+    p.flow_amplitude = amplitude;
+    p.flow_scale = 0.15f;
+    p.flow_speed = 2.0f;
+    p.time = 3.25f;
+    return p;
+}
+
+// Amplitude 0 skips the noise entirely: a scale of 0, whose noise would be
+// NaN, gives the same bits as any other, for every integrator.
+TEST(Dynamics, FlowNoiseOffLeavesEveryBit)
+{
+    for (df_i32 integrator : {DF_INTEGRATOR_EULER, DF_INTEGRATOR_RK2, DF_INTEGRATOR_RK4}) {
+        df_integrate_params off = quiet_params();
+        off.wind_weight = off.buoyancy_weight = off.source_weight = off.diffusion_weight = 1.0f;
+        off.diffusion = 1e-5f;
+        off.cooling = 500.0f;
+        off.aging = 1.0f;
+        off.substeps = 3;
+        off.integrator = integrator;
+        df_integrate_params odd = off;
+        odd.flow_scale = 0.0f;
+        odd.flow_speed = 7.0f;
+        odd.time = 11.0f;
+        const std::vector<df_wind> winds = {make_wind(WindSettings{}, 0.0)};
+        Point a, b;
+        a.vx = b.vx = 0.2f;
+        run(a, off, winds, 5);
+        run(b, odd, winds, 5);
+        EXPECT_EQ(a.x, b.x);
+        EXPECT_EQ(a.y, b.y);
+        EXPECT_EQ(a.z, b.z);
+        EXPECT_GT(a.x, 0.0f);
+    }
+}
+
+// With every other term off, an Euler substep moves a point by exactly the
+// field's velocity at its position and the substep's time, times dt.
+TEST(Dynamics, FlowNoiseIsOneMoreVelocityTerm)
+{
+    df_integrate_params p = flow_params(0.3f);
+    p.substeps = 2;
+    Point q;
+    q.x = 0.05f;
+    q.y = 0.4f;
+    q.z = -0.02f;
+    const df_flow_noise_params fp{p.flow_amplitude, p.flow_scale, p.flow_speed, 0.0f};
+    const df_u32 key = df_key(p.seed, DF_STREAM_FLOW_NOISE, 0u, 0u);
+    float x = q.x, y = q.y, z = q.z;
+    for (int s = 0; s < p.substeps; ++s) {
+        float v[3];
+        df_flow_noise(&fp, key, x, y, z, p.time + float(s) * p.dt, v);
+        x += v[0] * p.dt;
+        y += v[1] * p.dt;
+        z += v[2] * p.dt;
+    }
+    run(q, p);
+    EXPECT_EQ(q.x, x);
+    EXPECT_EQ(q.y, y);
+    EXPECT_EQ(q.z, z);
+    EXPECT_GT(std::abs(q.x - 0.05f) + std::abs(q.y - 0.4f) + std::abs(q.z + 0.02f), 1e-4f);
+}
+
+// Coherent in space: points 1 cm apart (L / 15) move nearly alike, points
+// 1 m apart independently; and the RMS speed is the amplitude.
+TEST(Dynamics, FlowNoiseMovesNeighboursAlike)
+{
+    const df_integrate_params p = flow_params(0.3f);
+    double near_sq = 0.0, far_sq = 0.0, speed_sq = 0.0;
+    const int n = 2000;
+    for (int i = 0; i < n; ++i) {
+        Point a, b, c;
+        a.x = b.x = c.x = 0.37f * float(i);
+        a.y = b.y = c.y = 0.11f * float(i % 17);
+        b.z = 0.01f;
+        c.z = 1.0f;
+        run(a, p);
+        run(b, p);
+        run(c, p);
+        const glm::vec3 da(a.x - 0.37f * float(i), a.y - 0.11f * float(i % 17), a.z);
+        const glm::vec3 db(b.x - 0.37f * float(i), b.y - 0.11f * float(i % 17), b.z - 0.01f);
+        const glm::vec3 dc(c.x - 0.37f * float(i), c.y - 0.11f * float(i % 17), c.z - 1.0f);
+        near_sq += glm::dot(db - da, db - da);
+        far_sq += glm::dot(dc - da, dc - da);
+        speed_sq += glm::dot(da, da) / (p.dt * p.dt);
+    }
+    EXPECT_LT(near_sq, 0.05 * far_sq);
+    EXPECT_NEAR(std::sqrt(speed_sq / (3.0 * n)), 0.3, 0.05);
+}
+
+// Runge-Kutta samples the same field at its stages: for a small step RK4 and
+// Euler agree to second order, and RK4 is bit-reproducible.
+TEST(Dynamics, RungeKuttaSamplesTheFlowNoise)
+{
+    df_integrate_params euler = flow_params(0.3f);
+    euler.dt = 1e-3f;
+    euler.substeps = 10;
+    df_integrate_params rk4 = euler;
+    rk4.integrator = DF_INTEGRATOR_RK4;
+    Point a, b, c;
+    run(a, euler);
+    run(b, rk4);
+    run(c, rk4);
+    const float moved = std::hypot(b.x, b.y, b.z);
+    EXPECT_GT(moved, 1e-3f);
+    EXPECT_LT(std::hypot(a.x - b.x, a.y - b.y, a.z - b.z), 0.05f * moved);
+    EXPECT_EQ(b.x, c.x);
+    EXPECT_EQ(b.y, c.y);
+    EXPECT_EQ(b.z, c.z);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include "backends/opencl/cl_devices.h"
 #include "backends/opencl/embedded_kernels.h"
 #include "kernels/df_types.h"
+#include "kernels/df_integrate.h"
 
 #include <algorithm>
 #include <cstring>
@@ -118,20 +119,20 @@ private:
     ClContext context_;
     ClQueue queue_;
 
-    // One integrate program per (wind-field count, buoyancy form, integrator),
-    // built on first use: each is a build-time constant of the kernel.
+    // One integrate program per (wind-field count, buoyancy form, integrator,
+    // flow noise on), built on first use: each is a build-time constant of the kernel.
     struct IntegrateProgram {
         ClProgram program;
         ClKernel kernel;
         std::size_t group = 64;
     };
-    using IntegrateVariant = std::tuple<int, int, int>;
+    using IntegrateVariant = std::tuple<int, int, int, bool>;
     const IntegrateProgram& integrate_program(int wind_count, int buoyancy_form = DF_BUOYANCY_THESIS,
-                                              int integrator = DF_INTEGRATOR_EULER);
+                                              int integrator = DF_INTEGRATOR_EULER, bool flow_noise = false);
     std::map<IntegrateVariant, IntegrateProgram> integrate_programs_;
     ClProgram fire_program_, splat_program_, scan_program_;
     ClKernel scan_;
-    ClKernel fire_candidates_, fire_ranks_, fire_compact_;
+    ClKernel fire_places_, fire_ranks_, fire_scatter_, fire_particles_;
     ClKernel splat_particles_, splat_finish_;
     ClKernel splat_tile_ranges_, splat_tile_count_, splat_tile_fill_, splat_tiles_kernel_;
     std::size_t fire_group_ = 256;
@@ -148,9 +149,10 @@ private:
     DeviceArray winds_;
     // Fire: inputs, per-candidate slots, per-group counts/offsets, output.
     DeviceArray fire_splines_, fire_group_spline_, fire_group_first_, fire_tables_, fire_profiles_;
-    // Slots: x y z temperature age and the id's low half; out: those floats, vx vy vz, then the 64-bit ids.
-    DeviceArray fire_slot_[6], fire_accepted_, fire_rank_, fire_group_count_, fire_offset_, fire_out_[8], fire_out_id_;
-    std::vector<df_u32> group_spline_host_, group_first_host_;
+    // Per slot a flag and a rank; per output particle its slot, then x y z
+    // temperature age vx vy vz and the 64-bit id.
+    DeviceArray fire_accepted_, fire_rank_, fire_group_count_, fire_offset_, fire_index_, fire_out_[8], fire_out_id_;
+    std::vector<df_u32> group_spline_host_, group_first_host_, fire_forms_;
     // Splat: particles in, fixed-point sums, RGBA out.
     DeviceArray splat_particle_[5], splat_sums_, splat_rgba_;
     DeviceArray splat_range_, splat_tile_count_buffer_, splat_tile_offset_, splat_tile_cursor_, splat_tile_list_;
@@ -186,9 +188,10 @@ OpenCLBackendImpl::OpenCLBackendImpl(const BackendOptions& options)
                                                     " -DDF_SPLAT_BLOCK=" + std::to_string(kSplatBlock));
     scan_program_ = build_embedded("scan.cl", "-DDF_SCAN_GROUP=" + std::to_string(fire_group_));
     scan_ = kernel(scan_program_, "df_exclusive_scan");
-    fire_candidates_ = kernel(fire_program_, "df_fire_candidates");
+    fire_places_ = kernel(fire_program_, "df_fire_places");
     fire_ranks_ = kernel(fire_program_, "df_fire_group_ranks");
-    fire_compact_ = kernel(fire_program_, "df_fire_compact");
+    fire_scatter_ = kernel(fire_program_, "df_fire_scatter");
+    fire_particles_ = kernel(fire_program_, "df_fire_particles");
     splat_particles_ = kernel(splat_program_, "df_splat_particles");
     splat_finish_ = kernel(splat_program_, "df_splat_finish_pixels");
     splat_tile_ranges_ = kernel(splat_program_, "df_splat_tile_ranges");
@@ -208,7 +211,7 @@ OpenCLBackendImpl::OpenCLBackendImpl(const BackendOptions& options)
     // Few work-items (one per block or tile): small groups spread them over the compute units.
     tile_group_ = std::min<std::size_t>(
         {kernel_group(splat_tile_count_), kernel_group(splat_tile_fill_), kernel_group(splat_tiles_kernel_), 4});
-    for (const ClKernel* k : {&fire_candidates_, &scan_, &fire_compact_}) {
+    for (const ClKernel* k : {&fire_places_, &scan_, &fire_scatter_, &fire_particles_}) {
         if (kernel_group(*k) < fire_group_)
             throw BackendError("OpenCL: " + device_.name + " cannot run fire.cl's kernels with " +
                                std::to_string(fire_group_) + " work-items per group (" + kOpenCLAlternatives + ")");
@@ -343,11 +346,10 @@ std::uint64_t OpenCLBackendImpl::buffer_bytes() const
     for (const DeviceArray& a : point_velocity_) add(a);
     for (const DeviceArray* a : {&point_spline_id_, &point_id_, &winds_, &fire_splines_, &fire_group_spline_,
                                  &fire_group_first_, &fire_tables_, &fire_profiles_, &fire_accepted_, &fire_rank_,
-                                 &fire_group_count_,
+                                 &fire_group_count_, &fire_index_,
                                  &fire_offset_, &splat_sums_, &splat_rgba_, &splat_range_, &splat_tile_count_buffer_,
                                  &splat_tile_offset_, &splat_tile_cursor_, &splat_tile_list_})
         add(*a);
-    for (const DeviceArray& a : fire_slot_) add(a);
     for (const DeviceArray& a : fire_out_) add(a);
     add(fire_out_id_);
     for (const DeviceArray& a : splat_particle_) add(a);
@@ -357,15 +359,16 @@ std::uint64_t OpenCLBackendImpl::buffer_bytes() const
 // Integrate -----------------------------------------------------------------
 
 const OpenCLBackendImpl::IntegrateProgram& OpenCLBackendImpl::integrate_program(int wind_count, int buoyancy_form,
-                                                                                 int integrator)
+                                                                                 int integrator, bool flow_noise)
 {
-    const IntegrateVariant variant{wind_count, buoyancy_form, integrator};
+    const IntegrateVariant variant{wind_count, buoyancy_form, integrator, flow_noise};
     auto it = integrate_programs_.find(variant);
     if (it != integrate_programs_.end()) return it->second;
     IntegrateProgram p;
     p.program = build_embedded("integrate.cl", "-DDF_WIND_COUNT=" + std::to_string(wind_count) +
                                                    " -DDF_BUOYANCY_FORM=" + std::to_string(buoyancy_form) +
-                                                   " -DDF_INTEGRATOR=" + std::to_string(integrator));
+                                                   " -DDF_INTEGRATOR=" + std::to_string(integrator) +
+                                                   " -DDF_FLOW_NOISE=" + (flow_noise ? "1" : "0"));
     p.kernel = kernel(p.program, "df_integrate_points");
     std::size_t limit = 1;
     clGetKernelWorkGroupInfo(p.kernel.get(), device_.device, CL_KERNEL_WORK_GROUP_SIZE, sizeof limit, &limit, nullptr);
@@ -396,7 +399,8 @@ void OpenCLBackendImpl::integrate(const PointArrays& p, const df_integrate_param
     upload(point_id_, p.point_id, bytes);
     upload(winds_, winds.data(), wind_bytes);
 
-    const IntegrateProgram& program = integrate_program(params.wind_count, params.buoyancy_form, params.integrator);
+    const IntegrateProgram& program = integrate_program(params.wind_count, params.buoyancy_form, params.integrator,
+                                                        params.flow_amplitude > 0.0f);
     const ClKernel& k = program.kernel;
     for (cl_uint i = 0; i < 5; ++i) arg(k, i, point_[i]);
     for (cl_uint i = 0; i < 3; ++i) arg(k, 5 + i, point_velocity_[i]);
@@ -442,23 +446,27 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
     upload(fire_group_first_, group_first_host_.data(), groups * sizeof(df_u32));
     upload(fire_tables_, request.tables.data(), request.tables.size_bytes());
     upload(fire_profiles_, request.profiles.data(), request.profiles.size_bytes());
-    for (DeviceArray& a : fire_slot_) reserve(a, slots * sizeof(float));  // 4 bytes each, ids included
-    for (DeviceArray& a : fire_out_) reserve(a, slots * sizeof(float));
-    reserve(fire_out_id_, slots * sizeof(cl_ulong));
     reserve(fire_accepted_, slots * sizeof(cl_uchar));
     reserve(fire_rank_, slots * sizeof(cl_ushort));
     reserve(fire_group_count_, groups * sizeof(cl_uint));
     reserve(fire_offset_, (groups + 1) * sizeof(cl_uint));
+    // The forms (flags) present: each launch handles one, as a uniform argument.
+    fire_forms_.clear();
+    for (const df_fire_spline& sp : request.splines)
+        if (std::find(fire_forms_.begin(), fire_forms_.end(), sp.flags) == fire_forms_.end())
+            fire_forms_.push_back(sp.flags);
 
-    const ClKernel& c = fire_candidates_;
+    const ClKernel& c = fire_places_;
     arg(c, 0, fire_splines_);
     arg(c, 1, fire_group_spline_);
     arg(c, 2, fire_group_first_);
     arg(c, 3, fire_tables_);
     arg(c, 4, fire_profiles_);
-    for (cl_uint i = 0; i < 6; ++i) arg(c, 5 + i, fire_slot_[i]);
-    arg(c, 11, fire_accepted_);
-    launch(c, slots, fire_group_, "clEnqueueNDRangeKernel df_fire_candidates");
+    arg(c, 5, fire_accepted_);
+    for (const df_u32 form : fire_forms_) {
+        arg(c, 6, static_cast<cl_uint>(form));
+        launch(c, slots, fire_group_, "clEnqueueNDRangeKernel df_fire_places");
+    }
 
     const ClKernel& r = fire_ranks_;
     arg(r, 0, fire_accepted_);
@@ -469,24 +477,38 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
 
     exclusive_scan(fire_group_count_, fire_offset_, groups);
 
-    const ClKernel& m = fire_compact_;
-    for (cl_uint i = 0; i < 6; ++i) arg(m, i, fire_slot_[i]);
-    arg(m, 6, fire_rank_);
-    arg(m, 7, fire_offset_);
-    arg(m, 8, fire_splines_);
-    arg(m, 9, fire_group_spline_);
-    arg(m, 10, fire_group_first_);
-    arg(m, 11, fire_tables_);
-    for (cl_uint i = 0; i < 8; ++i) arg(m, 12 + i, fire_out_[i]);
-    arg(m, 20, fire_out_id_);
-    launch(m, slots, fire_group_, "clEnqueueNDRangeKernel df_fire_compact");
-
     cl_uint accepted = 0;
     transfer_bytes_ += sizeof accepted;
     cl_check(clEnqueueReadBuffer(queue_.get(), fire_offset_.mem.get(), CL_TRUE, groups * sizeof(cl_uint),
                                  sizeof accepted, &accepted, 0, nullptr, nullptr),
              "clEnqueueReadBuffer (fire particle count)");
     out.resize(accepted);
+    if (accepted == 0) return;
+    reserve(fire_index_, accepted * sizeof(cl_uint));
+    for (DeviceArray& a : fire_out_) reserve(a, accepted * sizeof(float));
+    reserve(fire_out_id_, accepted * sizeof(cl_ulong));
+
+    const ClKernel& m = fire_scatter_;
+    arg(m, 0, fire_rank_);
+    arg(m, 1, fire_offset_);
+    arg(m, 2, fire_index_);
+    launch(m, slots, fire_group_, "clEnqueueNDRangeKernel df_fire_scatter");
+
+    const ClKernel& p = fire_particles_;
+    arg(p, 0, fire_index_);
+    arg(p, 1, accepted);
+    arg(p, 2, fire_splines_);
+    arg(p, 3, fire_group_spline_);
+    arg(p, 4, fire_group_first_);
+    arg(p, 5, fire_tables_);
+    arg(p, 6, fire_profiles_);
+    for (cl_uint i = 0; i < 8; ++i) arg(p, 8 + i, fire_out_[i]);
+    arg(p, 16, fire_out_id_);
+    for (const df_u32 form : fire_forms_) {
+        arg(p, 7, static_cast<cl_uint>(form));
+        launch(p, accepted, fire_group_, "clEnqueueNDRangeKernel df_fire_particles");
+    }
+
     void* const columns[8] = {out.x.data(),  out.y.data(),  out.z.data(),  out.temperature.data(),
                               out.age.data(), out.vx.data(), out.vy.data(), out.vz.data()};
     download_all(fire_out_, columns, 8, accepted * sizeof(float));

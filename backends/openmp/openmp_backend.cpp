@@ -80,6 +80,7 @@ template <df_i32 kForm>
 __attribute__((always_inline)) inline void integrate_terms(int n, float* x, float* y, float* z, float* T, float* a,
                                                            const float* wx, const float* wy, const float* wz,
                                                            const float* vx, const float* vy, const float* vz,
+                                                           const float* nx, const float* ny, const float* nz,
                                                            const df_u32* key, df_u32 substep,
                                                            const df_integrate_params& params)
 {
@@ -87,8 +88,28 @@ __attribute__((always_inline)) inline void integrate_terms(int n, float* x, floa
     P.buoyancy_form = kForm;
 #pragma omp simd
     for (int i = 0; i < n; ++i)
-        df_integrate_terms(&x[i], &y[i], &z[i], &T[i], &a[i], wx[i], wy[i], wz[i], vx[i], vy[i], vz[i], key[i],
-                           substep, &P);
+        df_integrate_terms(&x[i], &y[i], &z[i], &T[i], &a[i], wx[i], wy[i], wz[i], vx[i], vy[i], vz[i], nx[i], ny[i],
+                           nz[i], key[i], substep, &P);
+}
+
+// LF02's flow-noise velocity of every point of a block at the substep's start,
+// in a loop of its own (as add_wind) so each loop stays vectorized.
+__attribute__((always_inline)) inline void flow_velocities(int n, const float* x, const float* y, const float* z,
+                                                           df_u32 substep, const df_integrate_params& P, float* nx,
+                                                           float* ny, float* nz)
+{
+    // The uniform parts hoisted: a load from P inside the loop blocks vectorizing.
+    const float ts = df_substep_time(&P, substep);
+    const df_flow_noise_params fp = df_flow_params(&P);
+    const df_u32 key = df_flow_key(&P);
+#pragma omp simd
+    for (int i = 0; i < n; ++i) {
+        float v[3];
+        df_flow_noise(&fp, key, x[i], y[i], z[i], ts, v);
+        nx[i] = v[0];
+        ny[i] = v[1];
+        nz[i] = v[2];
+    }
 }
 
 // Every substep of one block of at most kBlock points, in place. Flattened:
@@ -110,9 +131,14 @@ __attribute__((flatten)) void integrate_block(const PointArrays& p, std::size_t 
 
     alignas(64) df_u32 key[kBlock];
     alignas(64) float wx[kBlock], wy[kBlock], wz[kBlock];
+    alignas(64) float nx[kBlock], ny[kBlock], nz[kBlock];  // flow noise, m/s
     const df_u32 seed = P.seed;
+    const bool flow = df_flow_on(&P);
 #pragma omp simd
-    for (int i = 0; i < n; ++i) key[i] = df_key(seed, DF_STREAM_DIFFUSION, sid[i], pid[i]);
+    for (int i = 0; i < n; ++i) {
+        key[i] = df_key(seed, DF_STREAM_DIFFUSION, sid[i], pid[i]);
+        nx[i] = ny[i] = nz[i] = 0.0f;
+    }
 
     const float dt = P.dt;
     for (df_i32 s = 0; s < P.substeps; ++s) {
@@ -127,12 +153,14 @@ __attribute__((flatten)) void integrate_block(const PointArrays& p, std::size_t 
             }
         }
         const df_u32 substep = static_cast<df_u32>(s);
+        if (flow) flow_velocities(n, x, y, z, substep, P, nx, ny, nz);
         // The buoyancy form as a constant, so each loop carries only its own
         // lift arithmetic (as add_wind does with the field type).
         if (P.buoyancy_form == DF_BUOYANCY_MCCAFFREY)
-            integrate_terms<DF_BUOYANCY_MCCAFFREY>(n, x, y, z, T, a, wx, wy, wz, vx, vy, vz, key, substep, P);
+            integrate_terms<DF_BUOYANCY_MCCAFFREY>(n, x, y, z, T, a, wx, wy, wz, vx, vy, vz, nx, ny, nz, key, substep,
+                                                   P);
         else
-            integrate_terms<DF_BUOYANCY_THESIS>(n, x, y, z, T, a, wx, wy, wz, vx, vy, vz, key, substep, P);
+            integrate_terms<DF_BUOYANCY_THESIS>(n, x, y, z, T, a, wx, wy, wz, vx, vy, vz, nx, ny, nz, key, substep, P);
     }
 }
 
@@ -175,102 +203,112 @@ void integrate_block_any(const PointArrays& p, std::size_t first, int n, const d
 
 // Fire particles -----------------------------------------------------------------
 
-// A run of at most kFireChunk candidates of one spline, and where its
-// accepted particles go: they are compacted to the chunk's own slot range of
-// the stage (which starts at the chunk's first flat candidate index, so ranges
-// never overlap), then copied to `offset` in the output once every chunk's
-// count is known. Output order is therefore the serial one, whichever thread
-// ran which chunk.
+// A run of at most kFireChunk candidates of one spline and where its accepted
+// particles go. Two passes over the chunks: the first places every candidate
+// (a hash, the age map, the profile: cheap) and keeps only its accept flag, a
+// prefix sum of the chunks' counts gives each chunk its offset, and the second
+// places the accepted ones again and writes them, mapped, straight into the
+// output. Output order is therefore the serial one, whichever thread ran which
+// chunk, with no staging copy and no mapping of rejected candidates.
 struct FireChunk {
     std::uint32_t spline;
     std::uint32_t first;  // candidate index within the spline
     std::uint32_t count;
-    std::size_t stage;    // first slot in the stage
+    std::size_t flags;    // first of its accept flags (flat candidate index)
     std::size_t accepted;
     std::size_t offset;   // first particle in the output
 };
 
-// Struct-of-arrays staging buffers, one slot per candidate.
-struct FireStage {
-    std::vector<float> x, y, z, temperature, age, vx, vy, vz;
-    std::vector<std::uint64_t> id;
-    void reserve_for(std::size_t candidates)
-    {
-        for (auto* v : {&x, &y, &z, &temperature, &age, &vx, &vy, &vz}) grow(*v, candidates);
-        grow(id, candidates);
-    }
-};
-
-// Candidates [c0, c0 + n) of one spline, n <= kBlock: evaluated in one
-// `omp simd` loop into block-local slots, then compacted branchlessly (every
-// slot is stored, the write index advances by the accept flag) to stage slot
-// m. Returns the new m. The spline's flags are fixed to kFlags, so each form
-// compiles to a loop with only its arithmetic (as add_wind does with types).
-// Velocities (three table lookups more) are computed afterwards for the
-// accepted particles only, about a third of the candidates. Flattened, so the
-// shared bodies are always inlined.
+// Places candidates [c0, c0 + n) of one spline, n <= kBlock, into their accept
+// flags; returns how many are accepted. The spline's flags are fixed to
+// kFlags, so each form compiles to a loop with only its arithmetic (as
+// add_wind does with types). Flattened, so the shared bodies are always inlined.
 template <df_u32 kFlags>
-__attribute__((flatten)) std::size_t fire_block(const float* tables, const float* profiles,
-                                                const df_fire_spline& spline, df_u32 c0, int n, FireStage& st,
-                                                std::size_t m)
+__attribute__((flatten)) std::size_t fire_place_block(const float* tables, const float* profiles,
+                                                      const df_fire_spline& spline, df_u32 c0, int n,
+                                                      std::uint8_t* __restrict accepted)
 {
-    alignas(64) float bx[kBlock], by[kBlock], bz[kBlock], bt[kBlock], ba[kBlock], bvx[kBlock], bvy[kBlock],
-        bvz[kBlock];
-    alignas(64) df_u32 bid[kBlock];
-    alignas(64) df_i32 ok[kBlock];
     df_fire_spline sp = spline;  // a local copy: its fields become loop invariants
-    sp.flags = kFlags & ~DF_FIRE_VELOCITY;
-    const std::size_t m0 = m;
-#pragma omp simd
-    for (int i = 0; i < n; ++i)
-        ok[i] = df_fire_particle(tables, profiles, &sp, c0 + static_cast<df_u32>(i), &bx[i], &by[i], &bz[i], &bt[i],
-                                 &ba[i], &bvx[i], &bvy[i], &bvz[i], &bid[i]);
-    float* __restrict ox = st.x.data();
-    float* __restrict oy = st.y.data();
-    float* __restrict oz = st.z.data();
-    float* __restrict ot = st.temperature.data();
-    float* __restrict oa = st.age.data();
-    float* __restrict ovx = st.vx.data();
-    float* __restrict ovy = st.vy.data();
-    float* __restrict ovz = st.vz.data();
-    std::uint64_t* __restrict oid = st.id.data();
-    const std::uint64_t high = fire_particle_id(sp.spline_id, 0);
+    sp.flags = kFlags;
+    df_i32 count = 0;
+#pragma omp simd reduction(+ : count)
     for (int i = 0; i < n; ++i) {
-        ox[m] = bx[i];
-        oy[m] = by[i];
-        oz[m] = bz[i];
-        ot[m] = bt[i];
-        oa[m] = ba[i];
-        ovx[m] = bvx[i];
-        ovy[m] = bvy[i];
-        ovz[m] = bvz[i];
-        oid[m] = high | bid[i];
-        m += static_cast<std::size_t>(ok[i]);
+        float cx, u, cz, gas_age;
+        const df_i32 ok = df_fire_place(tables, profiles, &sp, c0 + static_cast<df_u32>(i), &cx, &u, &cz, &gas_age);
+        accepted[i] = static_cast<std::uint8_t>(ok);
+        count += ok;
     }
-    if constexpr ((kFlags & DF_FIRE_VELOCITY) != 0) {
-        sp.flags = kFlags;
-        const std::ptrdiff_t count = static_cast<std::ptrdiff_t>(m - m0);
-        float* __restrict vx = ovx + m0;
-        float* __restrict vy = ovy + m0;
-        float* __restrict vz = ovz + m0;
-        const std::uint64_t* __restrict id = oid + m0;
+    return static_cast<std::size_t>(count);
+}
+
+// The accepted candidates of [c0, c0 + n), n <= kBlock, written from particle
+// o of `out` on: their indices compacted branchlessly from the flags, then
+// each placed again and mapped (with its velocity) in one `omp simd` loop that
+// works on accepted candidates only and stores contiguously. Returns the
+// particles written.
+template <df_u32 kFlags>
+__attribute__((flatten)) std::size_t fire_write_block(const float* tables, const float* profiles,
+                                                      const df_fire_spline& spline, df_u32 c0, int n,
+                                                      const std::uint8_t* accepted, FireParticles& out, std::size_t o)
+{
+    alignas(64) df_u32 index[kBlock];
+    int m = 0;
+    for (int i = 0; i < n; ++i) {
+        index[m] = static_cast<df_u32>(i);
+        m += accepted[i];
+    }
+    df_fire_spline sp = spline;
+    sp.flags = kFlags;
+    float* __restrict x = out.x.data() + o;
+    float* __restrict y = out.y.data() + o;
+    float* __restrict z = out.z.data() + o;
+    float* __restrict t = out.temperature.data() + o;
+    float* __restrict a = out.age.data() + o;
+    float* __restrict vx = out.vx.data() + o;
+    float* __restrict vy = out.vy.data() + o;
+    float* __restrict vz = out.vz.data() + o;
+    std::uint64_t* __restrict id = out.id.data() + o;
+    // The id's low half: the particle index (coherent) or the candidate's.
+    const std::uint64_t high = fire_particle_id(sp.spline_id, 0);
+    const df_u32 low0 = ((kFlags & DF_FIRE_COHERENT) != 0 ? sp.first : 0u) + c0;
 #pragma omp simd
-        for (std::ptrdiff_t j = 0; j < count; ++j)
-            df_fire_particle_velocity(tables, &sp, static_cast<df_u32>(id[j]) - sp.first, &vx[j], &vy[j], &vz[j]);
+    for (int j = 0; j < m; ++j) {
+        const df_u32 c = c0 + index[j];
+        float cx, u, cz, gas_age;
+        df_fire_place(tables, profiles, &sp, c, &cx, &u, &cz, &gas_age);
+        df_fire_finish(tables, &sp, cx, u, cz, gas_age, &x[j], &y[j], &z[j], &t[j], &a[j], &vx[j], &vy[j], &vz[j]);
+        id[j] = high | static_cast<df_u32>(low0 + index[j]);
+    }
+    return static_cast<std::size_t>(m);
+}
+
+// A whole chunk, block by block, for the spline's form: placed into its flags
+// (write false) or written from out[ch.offset] (write true). Returns the
+// accepted count.
+template <df_u32 kFlags>
+std::size_t fire_chunk_as(const float* tables, const float* profiles, const df_fire_spline& spline,
+                          const FireChunk& ch, std::uint8_t* flags, bool write, FireParticles& out)
+{
+    std::size_t m = 0;
+    for (std::uint32_t done = 0; done < ch.count; done += kBlock) {
+        const int n = static_cast<int>(std::min<std::uint32_t>(kBlock, ch.count - done));
+        const df_u32 c0 = ch.first + done;
+        std::uint8_t* f = flags + ch.flags + done;
+        m += write ? fire_write_block<kFlags>(tables, profiles, spline, c0, n, f, out, ch.offset + m)
+                   : fire_place_block<kFlags>(tables, profiles, spline, c0, n, f);
     }
     return m;
 }
 
-// The block loop for the spline's form.
-std::size_t fire_block_any(const float* tables, const float* profiles, const df_fire_spline& spline, df_u32 c0, int n,
-                           FireStage& st, std::size_t m)
+std::size_t fire_chunk(const float* tables, const float* profiles, const df_fire_spline& spline, const FireChunk& ch,
+                       std::uint8_t* flags, bool write, FireParticles& out)
 {
     switch (spline.flags & (DF_FIRE_COHERENT | DF_FIRE_VELOCITY)) {
     case DF_FIRE_COHERENT | DF_FIRE_VELOCITY:
-        return fire_block<DF_FIRE_COHERENT | DF_FIRE_VELOCITY>(tables, profiles, spline, c0, n, st, m);
-    case DF_FIRE_COHERENT: return fire_block<DF_FIRE_COHERENT>(tables, profiles, spline, c0, n, st, m);
-    case DF_FIRE_VELOCITY: return fire_block<DF_FIRE_VELOCITY>(tables, profiles, spline, c0, n, st, m);
-    default: return fire_block<0u>(tables, profiles, spline, c0, n, st, m);
+        return fire_chunk_as<DF_FIRE_COHERENT | DF_FIRE_VELOCITY>(tables, profiles, spline, ch, flags, write, out);
+    case DF_FIRE_COHERENT: return fire_chunk_as<DF_FIRE_COHERENT>(tables, profiles, spline, ch, flags, write, out);
+    case DF_FIRE_VELOCITY: return fire_chunk_as<DF_FIRE_VELOCITY>(tables, profiles, spline, ch, flags, write, out);
+    default: return fire_chunk_as<0u>(tables, profiles, spline, ch, flags, write, out);
     }
 }
 
@@ -335,16 +373,16 @@ public:
         std::size_t total = 0;
         for (std::size_t s = 0; s < request.splines.size(); ++s) {
             const std::uint32_t n = request.splines[s].candidates;
-            std::uint32_t first = 0;
-            while (first < n) {
+            for (std::uint32_t first = 0; first < n;) {
                 const std::uint32_t count = std::min(kFireChunk, n - first);
                 chunks_.push_back({static_cast<std::uint32_t>(s), first, count, total, 0, 0});
                 first += count;
                 total += count;
             }
         }
-        stage_.reserve_for(total);
 
+        grow(accepted_, total);
+        std::uint8_t* flags = accepted_.data();
         const float* tables = request.tables.data();
         const float* profiles = request.profiles.data();
         const df_fire_spline* splines = request.splines.data();
@@ -353,20 +391,14 @@ public:
         std::size_t accepted = 0;
         // No exception may leave an OpenMP region (it would end the process):
         // a failure to size `out` is caught in the single, every thread skips
-        // the copy, and it is rethrown once the team has joined.
+        // the second pass, and it is rethrown once the team has joined.
         std::exception_ptr failure;
 #pragma omp parallel num_threads(threads_) if (total >= kParallelCandidates)
         {
 #pragma omp for schedule(dynamic, 1)
-            for (std::ptrdiff_t c = 0; c < nc; ++c) {
-                FireChunk& ch = chunks[c];
-                std::size_t m = ch.stage;
-                for (std::uint32_t done = 0; done < ch.count; done += kBlock) {
-                    const int n = static_cast<int>(std::min<std::uint32_t>(kBlock, ch.count - done));
-                    m = fire_block_any(tables, profiles, splines[ch.spline], ch.first + done, n, stage_, m);
-                }
-                ch.accepted = m - ch.stage;
-            }  // implicit barrier: every count is known
+            for (std::ptrdiff_t c = 0; c < nc; ++c)
+                chunks[c].accepted = fire_chunk(tables, profiles, splines[chunks[c].spline], chunks[c], flags, false, out);
+            // implicit barrier: every count is known
 #pragma omp single
             {
                 for (std::ptrdiff_t c = 0; c < nc; ++c) {
@@ -378,10 +410,11 @@ public:
                 } catch (...) {
                     failure = std::current_exception();
                 }
-            }  // implicit barrier: out is sized (or failure set) before anyone copies
+            }  // implicit barrier: out is sized (or failure set) before anyone writes
             if (!failure) {  // the same for every thread, so all or none reach the loop
-#pragma omp for schedule(dynamic, 4) nowait
-                for (std::ptrdiff_t c = 0; c < nc; ++c) copy_chunk(chunks[c], stage_, out);
+#pragma omp for schedule(dynamic, 1) nowait
+                for (std::ptrdiff_t c = 0; c < nc; ++c)
+                    fire_chunk(tables, profiles, splines[chunks[c].spline], chunks[c], flags, true, out);
             }
         }
         if (failure) std::rethrow_exception(failure);
@@ -479,22 +512,9 @@ private:
         }
     }
 
-    static void copy_chunk(const FireChunk& ch, const FireStage& st, FireParticles& out)
-    {
-        std::copy_n(st.x.data() + ch.stage, ch.accepted, out.x.data() + ch.offset);
-        std::copy_n(st.y.data() + ch.stage, ch.accepted, out.y.data() + ch.offset);
-        std::copy_n(st.z.data() + ch.stage, ch.accepted, out.z.data() + ch.offset);
-        std::copy_n(st.temperature.data() + ch.stage, ch.accepted, out.temperature.data() + ch.offset);
-        std::copy_n(st.age.data() + ch.stage, ch.accepted, out.age.data() + ch.offset);
-        std::copy_n(st.vx.data() + ch.stage, ch.accepted, out.vx.data() + ch.offset);
-        std::copy_n(st.vy.data() + ch.stage, ch.accepted, out.vy.data() + ch.offset);
-        std::copy_n(st.vz.data() + ch.stage, ch.accepted, out.vz.data() + ch.offset);
-        std::copy_n(st.id.data() + ch.stage, ch.accepted, out.id.data() + ch.offset);
-    }
-
     int threads_;
     std::vector<FireChunk> chunks_;
-    FireStage stage_;
+    std::vector<std::uint8_t> accepted_;  // one accept flag per candidate
     std::vector<SplatAccumulator> accumulators_;  // one per splatting thread
 };
 

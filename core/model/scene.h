@@ -92,6 +92,10 @@ struct EmitterSettings {
     int splines = 1;                    // n: base splines emitted
     AnimatedFloat radius{0.05f};        // r, m
     std::optional<float> heat_release_rate;  // Q, kW; set: calibrates heights, speed, f (core/model/calibration.h)
+    std::optional<std::vector<float>> profile;  // 3.7, normalized radii base to tip; unset: fire.profile
+    // A flame silhouette image (3.7: drawn or photographed); loaders resolve it
+    // into `profile` and clear it (core/io/profile_image.h). The sim ignores it.
+    std::optional<std::string> profile_image;
 };
 
 enum class WindType { uniform, source, sink, vortex };
@@ -125,6 +129,19 @@ struct RenderSettings {
     bool exr = false;
 };
 
+// LF02's level-1 flow noise (docs/model.md "Noise levels"): a divergence-free
+// velocity added to eq. 4.1, whose pattern rises with the gas. Amplitude 0
+// (the default for now, see there) gives the thesis' dynamics bit for bit.
+struct FlowNoiseSettings {
+    AnimatedFloat amplitude{0.0f};  // A, m/s: RMS of each velocity component; 0.3 suits a campfire
+    AnimatedFloat scale{0.15f};     // L, m: size of the swirls
+    AnimatedFloat speed{2.0f};      // U, m/s: rise speed of the pattern
+};
+
+struct NoiseSettings {
+    FlowNoiseSettings flow;
+};
+
 struct Scene {
     std::uint32_t seed = 1;
     int frames = 48;
@@ -134,6 +151,7 @@ struct Scene {
     SplineSettings spline;
     SeparationSettings separation;
     FireSettings fire;
+    NoiseSettings noise;
     std::vector<EmitterSettings> emitters;
     std::vector<WindSettings> wind;
     RenderSettings render;

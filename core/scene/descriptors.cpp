@@ -386,6 +386,32 @@ const Field kFireFields[] = {
 };
 
 using E = EmitterSettings;
+constexpr std::string_view kImagePath = "a path to a grayscale image file, relative to the scene file's folder";
+
+// A profile image's path is kept for the loader (this layer opens no file): a
+// string that can name a file, so neither empty nor holding a NUL. `profile`
+// is read before it (table order), so a scene giving both is refused here.
+void read_image_path(Checker& c, const Json& v, const std::string& path, void* object, const Field& f)
+{
+    if (v.is_string() && (v.get_ref<const std::string&>().empty() ||
+                          v.get_ref<const std::string&>().find('\0') != std::string::npos)) {
+        c.report(path, c.describe(v, path) + " is not a file name (expected " + std::string(kImagePath) + ")");
+        Member<&E::profile_image>::of(object) = std::string();  // set: the scene is not used
+        return;
+    }
+    read_member<&E::profile_image>(c, v, path, object, f);
+    if (Member<&E::profile>::of(object)) {
+        c.report(path, "is given with `profile` (expected one of `profile` or `profile_image`, not both)");
+    }
+}
+
+Field image_path_row()
+{
+    Field f = text<&E::profile_image>("profile_image", kImagePath);
+    f.read = &read_image_path;
+    return f;
+}
+
 const Field kEmitterFields[] = {
     text<&E::name>("name", "a string label").about("name", "", "label for messages and statistics"),
     vec3<&E::position>("position", kPoint).about("O (Origin)", "m", "centre of the burning surface"),
@@ -398,6 +424,13 @@ const Field kEmitterFields[] = {
         .about("Q", "kW",
                "heat-release rate; when given, flame height, H_p, H_i, gas speed and f follow from Q and D = 2r "
                "(docs/model.md \"Calibration from a heat-release rate\"); explicit keys still override"),
+    numbers<&E::profile>("profile", 2, 4096, "numbers in [0, 1], normalized radii from base to tip",
+                         closed(0.0, 1.0, "normalized radius"))
+        .about("profile (3.7)", "", "this emitter's flame profile, as `fire.profile`; absent: `fire.profile`"),
+    image_path_row()
+        .about("profile (3.7)", "",
+               "a flame silhouette, bright on dark, whose rows give this emitter's profile (see below); absent: none")
+        .with_note("not with `profile`"),
 };
 
 constexpr std::string_view kWindTypes[] = {"uniform", "source", "sink", "vortex"};
@@ -427,6 +460,35 @@ const Field kCameraFields[] = {
 const Table& camera_table()
 {
     static const Table table("render.camera", kCameraFields, &prototype<CameraSettings>);
+    return table;
+}
+
+// LF02's level-1 flow noise (docs/model.md "Noise levels"). Keep speed x the
+// scene's length / scale below about 1e5 cells: the noise lattice coordinate is
+// a float.
+using FN = FlowNoiseSettings;
+const Field kFlowNoiseFields[] = {
+    number<&FN::amplitude>("amplitude", closed(0.0, 10.0, "m/s"))
+        .about("A (3.2 item 5)", "m/s", "RMS of each component of the flow-noise velocity; 0: off (the thesis' dynamics)"),
+    number<&FN::scale>("scale", closed(0.001, 100.0, "metres")).about("L", "m", "size of the swirls"),
+    number<&FN::speed>("speed", closed(0.0, 100.0, "m/s"))
+        .about("U", "m/s", "the pattern rises along +Y at this speed and renews itself over scale / speed; 0 freezes it"),
+};
+
+const Table& flow_noise_table()
+{
+    static const Table table("noise.flow", kFlowNoiseFields, &prototype<FlowNoiseSettings>);
+    return table;
+}
+
+using N = NoiseSettings;
+const Field kNoiseFields[] = {
+    object<&N::flow>("flow", flow_noise_table()).about("", "", "level 1: flow noise carried up the flame; see `noise.flow`"),
+};
+
+const Table& noise_table()
+{
+    static const Table table("noise", kNoiseFields, &prototype<NoiseSettings>);
     return table;
 }
 
@@ -470,6 +532,7 @@ const Field* scene_fields()
         object<&Scene::separation>("separation", table_of("separation"))
             .about("", "", "flame separation and flicker"),
         object<&Scene::fire>("fire", table_of("fire")).about("", "", "fire particles"),
+        object<&Scene::noise>("noise", noise_table()).about("", "", "LF02's procedural noise"),
         objects<&Scene::emitters>("emitters", table_of("emitters[i]"), 1, 1000, "emitter objects")
             .about("", "", "flame sources")
             .is_required(),
@@ -478,7 +541,7 @@ const Field* scene_fields()
     };
     return fields;
 }
-constexpr std::size_t kSceneFieldCount = 11;
+constexpr std::size_t kSceneFieldCount = 12;
 
 const Table& table_of(std::string_view name)
 {
@@ -544,8 +607,8 @@ const Table& scene_table()
 std::vector<const Table*> all_tables()
 {
     return {&scene_table(),        &table_of("dynamics"), &table_of("spline"), &table_of("separation"),
-            &table_of("fire"),     &table_of("emitters[i]"), &table_of("wind[i]"), &table_of("render"),
-            &camera_table()};
+            &table_of("fire"),     &noise_table(),        &flow_noise_table(),
+            &table_of("emitters[i]"), &table_of("wind[i]"), &table_of("render"), &camera_table()};
 }
 
 void read_object(Checker& c, const Json& v, const std::string& path, const Table& table, void* object)

@@ -4,6 +4,7 @@
 #include "core/model/calibration.h"
 #include "core/render/camera.h"
 #include "core/model/catmull_rom.h"
+#include "core/model/profile.h"
 #include "core/model/separation.h"
 #include "core/model/wind.h"
 #include "kernels/df_rng.h"
@@ -62,7 +63,7 @@ Simulation::Simulation(const Scene& scene, Backend& backend) : scene_(scene), ba
     separation_clock_.assign(attached_count_, 0.0);
     separation_tests_.assign(attached_count_, 0u);
     mean_speed_.assign(attached_count_, 0.0f);
-    profiles_.assign(scene_.fire.profile.begin(), scene_.fire.profile.end());
+    profiles_ = concatenated_profiles(scene_);  // fire.profile, then each emitter's own
 }
 
 double Simulation::time() const { return frames_done_ / scene_.fps; }
@@ -161,6 +162,12 @@ void Simulation::integrate(double t)
     params.plume_acceleration = plume.acceleration;
     params.plume_speed = plume.speed;
     params.plume_height = plume.plume_height;
+    // LF02's level-1 flow noise, at the frame step's start time.
+    const FlowNoiseSettings& flow = scene_.noise.flow;
+    params.time = static_cast<float>(t);
+    params.flow_amplitude = flow.amplitude.at(t);
+    params.flow_scale = flow.scale.at(t);
+    params.flow_speed = flow.speed.at(t);
     winds_.clear();
     for (const WindSettings& w : scene_.wind) winds_.push_back(make_wind(w, t));
     params.wind_count = static_cast<df_i32>(winds_.size());
@@ -464,8 +471,8 @@ std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spl
         fs.table_offset = static_cast<df_u32>(offset);
         fs.map_offset = static_cast<df_u32>(offset + kTableFloats);
         fs.frame_offset = static_cast<df_u32>(offset + kTableFloats + DF_AGE_MAP_SIZE);
-        fs.profile_offset = 0;
-        fs.profile_size = static_cast<df_u32>(scene.fire.profile.size());
+        fs.profile_offset = static_cast<df_u32>(emitter_profile_offset(scene, std::size_t(s.emitter)));
+        fs.profile_size = static_cast<df_u32>(emitter_profile(scene, std::size_t(s.emitter)).size());
         fs.radius = scene.emitters[s.emitter].radius.at(t) * radius_scale;
         fs.start_age = scene.dynamics.start_age.at(t);
         fs.aging = scene.dynamics.aging.at(t);
