@@ -28,6 +28,8 @@ public:
     // Read and validate; throw SceneError with every problem, each
     // `json.path: message (expected ...)` exactly as `dragonfire validate`
     // prints it (from_file also refuses unreadable, non-regular or oversized files).
+    // An emitter's relative `profile_image` is read from the scene file's
+    // folder (from_file) or from the working directory (from_json).
     static Scene from_file(const std::string& path);
     static Scene from_json(const std::string& json_text);
 
