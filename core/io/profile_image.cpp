@@ -1,6 +1,7 @@
 #include "core/io/profile_image.h"
 
 #include "core/model/profile.h"
+#include "core/util/posix_file.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -37,29 +38,6 @@ Refusal refuse(const std::string& what, std::string_view expected)
 
 std::string quoted(const std::filesystem::path& file) { return "\"" + echo_text(file.string(), 4096) + "\""; }
 
-std::string kind_of(mode_t mode)
-{
-    if (S_ISDIR(mode)) return "a directory";
-    if (S_ISFIFO(mode)) return "a FIFO";
-    if (S_ISSOCK(mode)) return "a socket";
-    if (S_ISCHR(mode) || S_ISBLK(mode)) return "a device";
-    return "not a regular file";
-}
-
-class Descriptor {
-public:
-    explicit Descriptor(int fd) : fd_(fd) {}
-    ~Descriptor()
-    {
-        if (fd_ >= 0) ::close(fd_);
-    }
-    Descriptor(const Descriptor&) = delete;
-    Descriptor& operator=(const Descriptor&) = delete;
-    int get() const { return fd_; }
-
-private:
-    int fd_;
-};
 
 // The whole file, refusing what is not a regular file of at most kMaxProfileImageBytes.
 std::variant<std::vector<unsigned char>, Refusal> read_bytes(const std::filesystem::path& file)
@@ -70,12 +48,12 @@ std::variant<std::vector<unsigned char>, Refusal> read_bytes(const std::filesyst
     struct stat info {};
     // Checked before opening: opening a FIFO for reading waits for a writer.
     if (::stat(file.c_str(), &info) != 0) return refuse("cannot read " + name + ": " + std::strerror(errno), readable);
-    if (!S_ISREG(info.st_mode)) return refuse(name + " is " + kind_of(info.st_mode), "a regular image file");
-    const Descriptor fd(::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK));
+    if (!S_ISREG(info.st_mode)) return refuse(name + " " + file_kind(info.st_mode), "a regular image file");
+    const FileDescriptor fd(::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY | O_NONBLOCK));
     if (fd.get() < 0 || ::fstat(fd.get(), &info) != 0) {
         return refuse("cannot read " + name + ": " + std::strerror(errno), readable);
     }
-    if (!S_ISREG(info.st_mode)) return refuse(name + " is " + kind_of(info.st_mode), "a regular image file");
+    if (!S_ISREG(info.st_mode)) return refuse(name + " " + file_kind(info.st_mode), "a regular image file");
     const std::string small = "an image file of at most " + mib;
     if (static_cast<std::uintmax_t>(std::max<off_t>(info.st_size, 0)) > kMaxProfileImageBytes) {
         return refuse(name + " is " + std::to_string(info.st_size) + " bytes", small);

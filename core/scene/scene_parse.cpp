@@ -11,6 +11,7 @@
 #include "core/scene/json_dom.h"
 #include "core/scene/param_reader.h"
 #include "core/scene/rules.h"
+#include "core/util/posix_file.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -25,33 +26,6 @@
 
 namespace dragonfire::core {
 namespace {
-
-// Scene files ----------------------------------------------------------------------
-
-std::string file_kind(mode_t mode)
-{
-    if (S_ISDIR(mode)) return "is a directory";
-    if (S_ISFIFO(mode)) return "is a FIFO (named pipe)";
-    if (S_ISCHR(mode)) return "is a character device";
-    if (S_ISBLK(mode)) return "is a block device";
-    if (S_ISSOCK(mode)) return "is a socket";
-    return "is not a regular file";
-}
-
-class FileDescriptor {
-public:
-    explicit FileDescriptor(int fd) : fd_(fd) {}
-    ~FileDescriptor()
-    {
-        if (fd_ >= 0) ::close(fd_);
-    }
-    FileDescriptor(const FileDescriptor&) = delete;
-    FileDescriptor& operator=(const FileDescriptor&) = delete;
-    int get() const { return fd_; }
-
-private:
-    int fd_;
-};
 
 // The keys a heat-release calibration sets that the file gives itself (they override it).
 std::set<std::string> explicit_calibrated_keys(const scene_detail::Json& root)
