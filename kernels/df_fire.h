@@ -31,7 +31,7 @@ DF_INLINE df_i32 df_fire_accept(DF_GLOBAL_CONST float* profile, df_u32 n, float 
 /* Maps an accepted candidate into the spline's space: height cy becomes the
  * arc-length fraction, (cx, cz) the offset in the rotation-minimizing frame.
  * cos(theta) * r = cx and sin(theta) * r = cz, so no trigonometry is needed. */
-DF_INLINE void df_fire_map(DF_GLOBAL_CONST float* table, float radius, float cx, float cy, float cz,
+DF_INLINE void df_fire_map(DF_GLOBAL_CONST float* table, float radius, float growth, float cx, float cy, float cz,
                            float* x, float* y, float* z, float* temperature, float* age)
 {
     float s = cy * (float)(DF_TABLE_SIZE - 1);
@@ -41,7 +41,9 @@ DF_INLINE void df_fire_map(DF_GLOBAL_CONST float* table, float radius, float cx,
     /* Indices, not row pointers: GCC vectorizes indexed loads as gathers. */
     df_i32 a = j * DF_TABLE_STRIDE;
     df_i32 b = a + DF_TABLE_STRIDE;
-    float ox = radius * cx, oz = radius * cz;
+    /* A jet widens along its arc (fire.spread_rate); growth 0 adds exactly 0. */
+    float r = radius + growth * cy;
+    float ox = r * cx, oz = r * cz;
     float nx = table[a + DF_T_NX] * g + table[b + DF_T_NX] * f, ny = table[a + DF_T_NY] * g + table[b + DF_T_NY] * f,
           nz = table[a + DF_T_NZ] * g + table[b + DF_T_NZ] * f;
     float bx = table[a + DF_T_BX] * g + table[b + DF_T_BX] * f, by = table[a + DF_T_BY] * g + table[b + DF_T_BY] * f,
@@ -57,8 +59,8 @@ DF_INLINE void df_fire_map(DF_GLOBAL_CONST float* table, float radius, float cx,
  * fraction cy, its offset (cx, cz) in the smoothed frame (m, k); temperature
  * and age from the table. */
 DF_INLINE void df_fire_map_coherent(DF_GLOBAL_CONST float* table, DF_GLOBAL_CONST float* frames, float radius,
-                                    float cx, float cy, float cz, float* x, float* y, float* z, float* temperature,
-                                    float* age)
+                                    float growth, float cx, float cy, float cz, float* x, float* y, float* z,
+                                    float* temperature, float* age)
 {
     float s = cy * (float)(DF_TABLE_SIZE - 1);
     df_i32 j = df_clampi((df_i32)s, 0, DF_TABLE_SIZE - 2);
@@ -66,7 +68,9 @@ DF_INLINE void df_fire_map_coherent(DF_GLOBAL_CONST float* table, DF_GLOBAL_CONS
     float g = 1.0f - f;
     df_i32 a = j * DF_FRAME_STRIDE;
     df_i32 b = a + DF_FRAME_STRIDE;
-    float ox = radius * cx, oz = radius * cz;
+    /* A jet widens along its arc (fire.spread_rate); growth 0 adds exactly 0. */
+    float r = radius + growth * cy;
+    float ox = r * cx, oz = r * cz;
     float mx = frames[a + DF_F_MX] * g + frames[b + DF_F_MX] * f,
           my = frames[a + DF_F_MX + 1] * g + frames[b + DF_F_MX + 1] * f,
           mz = frames[a + DF_F_MX + 2] * g + frames[b + DF_F_MX + 2] * f;
@@ -113,13 +117,15 @@ DF_INLINE void df_fire_velocity(DF_GLOBAL_CONST float* tables, const df_fire_spl
     float up = df_fire_arc_at_age(tables + sp->prev_map_offset, sp->prev_age_lo, sp->prev_age_scale, age);
     float ax, ay, az, px, py, pz, t, a;
     if (sp->flags & DF_FIRE_COHERENT) {
-        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, cx, u, cz, &ax, &ay,
+        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, sp->growth, cx, u, cz,
+                             &ax, &ay,
                              &az, &t, &a);
-        df_fire_map_coherent(tables + sp->prev_table_offset, tables + sp->prev_frame_offset, sp->radius, cx, up, cz,
+        df_fire_map_coherent(tables + sp->prev_table_offset, tables + sp->prev_frame_offset, sp->radius,
+                             sp->prev_growth, cx, up, cz,
                              &px, &py, &pz, &t, &a);
     } else {
-        df_fire_map(tables + sp->table_offset, sp->radius, cx, u, cz, &ax, &ay, &az, &t, &a);
-        df_fire_map(tables + sp->prev_table_offset, sp->radius, cx, up, cz, &px, &py, &pz, &t, &a);
+        df_fire_map(tables + sp->table_offset, sp->radius, sp->growth, cx, u, cz, &ax, &ay, &az, &t, &a);
+        df_fire_map(tables + sp->prev_table_offset, sp->radius, sp->prev_growth, cx, up, cz, &px, &py, &pz, &t, &a);
     }
     float inv = 1.0f / sp->dt;
     *vx = (ax - px) * inv;
@@ -157,10 +163,11 @@ DF_INLINE void df_fire_finish(DF_GLOBAL_CONST float* tables, const df_fire_splin
                               float* vx, float* vy, float* vz)
 {
     if (sp->flags & DF_FIRE_COHERENT) {
-        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, cx, u, cz, x, y, z,
+        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, sp->growth, cx, u, cz,
+                             x, y, z,
                              temperature, age);
     } else {
-        df_fire_map(tables + sp->table_offset, sp->radius, cx, u, cz, x, y, z, temperature, age);
+        df_fire_map(tables + sp->table_offset, sp->radius, sp->growth, cx, u, cz, x, y, z, temperature, age);
         gas_age = *age;
     }
     df_fire_velocity(tables, sp, gas_age, cx, cz, vx, vy, vz);
@@ -174,7 +181,7 @@ DF_INLINE df_i32 df_fire_candidate(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONS
     float cx, cy, cz;
     df_fire_candidate_point(sp->key, candidate, &cx, &cy, &cz);
     df_i32 ok = df_fire_accept(profiles + sp->profile_offset, sp->profile_size, cx, cy, cz);
-    df_fire_map(tables + sp->table_offset, sp->radius, cx, cy, cz, x, y, z, temperature, age);
+    df_fire_map(tables + sp->table_offset, sp->radius, sp->growth, cx, cy, cz, x, y, z, temperature, age);
     return ok;
 }
 

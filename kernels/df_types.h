@@ -128,6 +128,8 @@ typedef struct {
     float prev_age_scale;
     df_u32 frame_offset;      /* coherent: first float of the smoothed frames (DF_FRAME_STRIDE per row) */
     df_u32 prev_frame_offset; /* coherent: the previous frame's */
+    float growth;          /* m: radius added at the tip, spread rate x arc length (0: none) */
+    float prev_growth;     /* the previous frame's */
 } df_fire_spline;
 
 #endif

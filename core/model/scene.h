@@ -83,6 +83,7 @@ struct FireSettings {
     int particles_per_segment = 2000;   // candidates tested per segment (fire density)
     std::vector<float> profile{0.55f, 0.8f, 0.9f, 0.85f, 0.75f, 0.6f, 0.45f, 0.3f, 0.15f, 0.0f};
     AnimatedFloat radius_scale{1.0f};   // the profile's unit radius, as a multiple of the emitter radius
+    AnimatedFloat spread_rate{0.0f};    // jets: radius added per metre of arc (a free jet spreads at ~0.1)
 };
 
 struct EmitterSettings {

@@ -379,6 +379,10 @@ const Field kFireFields[] = {
         .about("profile (3.7)", "", "normalized flame radius at evenly spaced heights, base to tip"),
     number<&F::radius_scale>("radius_scale", above(0.0, 100.0, "multiples of the emitter radius"))
         .about("", "", "the profile's unit radius as a multiple of the emitter radius"),
+    number<&F::spread_rate>("spread_rate", closed(0.0, 10.0, "metres of radius per metre of arc"))
+        .about("", "m/m",
+               "a jet's widening: radius added per metre along the flame (a free turbulent jet spreads at about 0.1); "
+               "0 keeps the profile's width"),
     choice<&F::sampling>("sampling", kFireSamplings, "a fire sampling")
         .about("3.7", "",
                "`coherent`: persistent particles with ids that rise with the gas; `redraw`: the thesis' rejection "

@@ -447,6 +447,7 @@ std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spl
     const double t = frame / scene.fps, now = (frame + 1) / scene.fps;
     const float tension = scene.spline.tension.at(t);
     const float radius_scale = scene.fire.radius_scale.at(t);
+    const float spread_rate = scene.fire.spread_rate.at(t);
     const bool coherent = scene.fire.sampling == FireSampling::coherent;
     // One segment holds `growth` frames of gas, so particles_per_segment per
     // segment is this many births per second.
@@ -474,6 +475,8 @@ std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spl
         fs.profile_offset = static_cast<df_u32>(emitter_profile_offset(scene, std::size_t(s.emitter)));
         fs.profile_size = static_cast<df_u32>(emitter_profile(scene, std::size_t(s.emitter)).size());
         fs.radius = scene.emitters[s.emitter].radius.at(t) * radius_scale;
+        fs.growth = spread_rate * length;
+        fs.prev_growth = fs.growth;
         fs.start_age = scene.dynamics.start_age.at(t);
         fs.aging = scene.dynamics.aging.at(t);
         fs.dt = static_cast<float>(1.0 / scene.fps);
@@ -488,6 +491,7 @@ std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spl
             fs.prev_frame_offset = prev->frame_offset;
             fs.prev_age_lo = prev->age_lo;
             fs.prev_age_scale = prev->age_scale;
+            fs.prev_growth = prev->growth;
         }
         if (coherent) {
             fs.key = df_key(scene.seed, DF_STREAM_FIRE, DF_FIRE_COHERENT_STEP, s.id);
