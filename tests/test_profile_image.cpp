@@ -199,6 +199,7 @@ TEST(ProfileImage, HostileFilesAreRefusedWithTheirReason)
     std::string bytes((std::istreambuf_iterator<char>(whole)), {});
     std::ofstream(dir / "cut.png", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
     EXPECT_NE(problem_of(dir / "cut.png").find("cannot decode"), std::string::npos) << problem_of(dir / "cut.png");
+    EXPECT_NE(problem_of(dir / "cut.png").find("the PNG is truncated"), std::string::npos) << problem_of(dir / "cut.png");
 
     write_image(dir / "black.png", std::vector<float>(16 * 8, 0.0f), 16, 8, 1);
     EXPECT_NE(problem_of(dir / "black.png").find("has no lit pixel (expected a bright flame silhouette on a dark "

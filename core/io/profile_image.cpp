@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <array>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <memory>
 #include <optional>
@@ -90,6 +91,23 @@ std::optional<std::string> sniff_format(const std::vector<unsigned char>& b)
     return std::nullopt;
 }
 
+// True when a PNG's chunks all fit in the file and the last is IEND. libpng
+// reports a truncated file by longjmp out of OpenImageIO's reader, which
+// skips its destructors (a leak) and prints to stderr, so it is refused first.
+bool png_complete(const std::vector<unsigned char>& b)
+{
+    std::size_t at = 8;  // past the signature
+    while (b.size() - at >= 12) {
+        const std::uint32_t length = (std::uint32_t(b[at]) << 24) | (std::uint32_t(b[at + 1]) << 16) |
+                                     (std::uint32_t(b[at + 2]) << 8) | std::uint32_t(b[at + 3]);
+        if (length > b.size() - at - 12) return false;
+        const bool end = std::equal(b.begin() + std::ptrdiff_t(at + 4), b.begin() + std::ptrdiff_t(at + 8), "IEND");
+        at += 12 + std::size_t(length);
+        if (end) return true;
+    }
+    return false;
+}
+
 std::string one_line(std::string message)
 {
     std::replace(message.begin(), message.end(), '\n', ' ');
@@ -160,6 +178,10 @@ std::variant<std::vector<float>, Refusal> decode_profile(const std::filesystem::
     const std::string name = quoted(file);
     const std::optional<std::string> format = sniff_format(data);
     if (!format) return refuse(name + " is not a " + std::string(kFormats), "a grayscale image file");
+    if (*format == "png" && !png_complete(data)) {
+        return refuse("cannot decode " + name + ": the PNG is truncated (a chunk runs past the end, or no IEND chunk)",
+                      "a complete PNG file");
+    }
     std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::create(*format);
     if (!in || !in->supports("ioproxy")) {
         return refuse("cannot decode " + name + ": no OpenImageIO reader for it", "a grayscale image file");
