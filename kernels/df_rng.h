@@ -9,6 +9,8 @@
 #define DF_STREAM_DIFFUSION 0x0d1ff0u
 #define DF_STREAM_FIRE 0x0f1e0u
 #define DF_STREAM_SEPARATION 0x5e9a0u
+#define DF_STREAM_SMOKE 0x5e0c0u /* soot puffs: df_key(seed, stream, frame, spline id) (host) */
+#define DF_STREAM_JITTER 0x1177e0u /* spacing-scaled jitter, one draw per frame (host) */
 
 /* Chris Wellons' lowbias32: a full-avalanche 32-bit integer hash. */
 DF_INLINE df_u32 df_hash(df_u32 x)

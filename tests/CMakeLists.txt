@@ -16,6 +16,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_fire.cpp
   test_hostile_scene.cpp
   test_jet.cpp
+  test_jitter.cpp
   test_math.cpp
   test_noise.cpp
   test_opencl.cpp

@@ -2,7 +2,10 @@
 // the spread rate per metre along a straight horizontal jet, and a rate of 0
 // keeps the profile's width.
 #include "backends/serial/serial_backend.h"
+#include "core/scene/scene_parse.h"
 #include "core/sim/simulation.h"
+
+#include <glm/geometric.hpp>
 
 #include <gtest/gtest.h>
 
@@ -90,6 +93,56 @@ TEST(Jet, NoSpreadKeepsTheProfilesWidth)
     const double spread = measured_spread(0.0f);
     std::printf("spread_rate 0: measured half-width growth %.4f m per m\n", spread);
     EXPECT_NEAR(spread, 0.0, 0.01);
+}
+
+}  // namespace
+
+namespace {
+
+// Mean turning angle (rad) between consecutive pieces of the attached
+// splines' control polygons over frames 24-71 of the dragon's breath.
+double dragon_spine_turning(void (*edit)(Scene&))
+{
+    const SceneParseResult parsed =
+        parse_scene_file(std::string(DRAGONFIRE_SOURCE_DIR) + "/scenes/dragon_breath.json");
+    EXPECT_TRUE(parsed.scene.has_value());
+    Scene scene = parsed.scene.value_or(Scene{});
+    scene.fire.particles_per_segment = 0;  // the skeleton alone
+    edit(scene);
+    auto backend = make_serial_backend();
+    Simulation sim(scene, *backend);
+    double sum = 0.0;
+    int n = 0;
+    for (int f = 0; f < 72; ++f) {
+        sim.step();
+        if (f < 24) continue;
+        for (const Spline& s : sim.splines()) {
+            if (s.separated) continue;
+            for (std::size_t i = 1; i + 1 < s.points.size(); ++i) {
+                const glm::vec3 a = s.points[i].position - s.points[i - 1].position;
+                const glm::vec3 b = s.points[i + 1].position - s.points[i].position;
+                const float la = glm::length(a), lb = glm::length(b);
+                if (la < 1e-6f || lb < 1e-6f) continue;
+                sum += std::acos(std::clamp(glm::dot(a, b) / (la * lb), -1.0f, 1.0f));
+                ++n;
+            }
+        }
+    }
+    EXPECT_GT(n, 1000);
+    return n ? sum / n : 0.0;
+}
+
+// Item 9 of issue 8: the thesis' jitter kinks the dragon's spine (7.5 cm
+// spacing) into bands; spacing-scaled jitter keeps it within a few degrees.
+TEST(Jet, SpacingScaledJitterKeepsTheSpineSmooth)
+{
+    const double spacing = dragon_spine_turning([](Scene&) {});
+    const double thesis = dragon_spine_turning([](Scene& s) { s.dynamics.jitter = JitterForm::thesis; });
+    const double still = dragon_spine_turning([](Scene& s) { s.dynamics.diffusion = 0.0f; });
+    std::printf("dragon spine: mean turning angle %.3f rad (thesis jitter %.3f, no diffusion %.4f)\n", spacing,
+                thesis, still);
+    EXPECT_LT(spacing, 0.4 * thesis);
+    EXPECT_LT(spacing, 0.15);
 }
 
 }  // namespace

@@ -2,5 +2,5 @@
 # animated values, splines, Catmull-Rom curves, arc tables, wind fields and
 # separation. No I/O, no threads, no JSON.
 dragonfire_layer(model
-  SOURCES arc_table.cpp calibration.cpp catmull_rom.cpp profile.cpp separation.cpp wind.cpp
+  SOURCES arc_table.cpp calibration.cpp catmull_rom.cpp jitter.cpp profile.cpp separation.cpp wind.cpp
   LAYERS util)

@@ -27,11 +27,19 @@ enum class SourceFrame { thesis, emitter };
 // Integrator of eq. 4.1 per substep (thesis 3.5 step 2).
 enum class Integrator { euler, rk2, rk4 };
 
+// Brownian jitter of control points (docs/model.md deviation 20). thesis: each
+// substep's Wiener increment at full amplitude. spacing: one increment per
+// frame, at most `jitter_fraction` of the point's spacing to its neighbours,
+// so closely spaced points cannot kink the spine into bands.
+enum class JitterForm { thesis, spacing };
+
 // Equation 4.1 and amortization (tables 5.1 and 5.2).
 struct DynamicsSettings {
     std::optional<BuoyancyForm> buoyancy;   // unset: mccaffrey when an emitter has a heat-release rate, else thesis
     SourceFrame source_frame = SourceFrame::emitter;
     Integrator integrator = Integrator::euler;
+    JitterForm jitter = JitterForm::spacing;
+    AnimatedFloat jitter_fraction{0.02f};   // spacing form: per-frame jitter at most this x spacing
     AnimatedFloat wind_weight{1.0f};        // alpha
     AnimatedFloat diffusion_weight{1.0f};   // beta
     AnimatedFloat source_weight{1.0f};      // gamma

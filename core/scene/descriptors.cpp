@@ -295,6 +295,7 @@ constexpr Range kHeight = closed(0.0, 1000.0, "metres");
 constexpr std::string_view kBuoyancyForms[] = {"thesis", "mccaffrey"};  // BuoyancyForm's order
 constexpr std::string_view kSourceFrames[] = {"thesis", "emitter"};     // SourceFrame's order
 constexpr std::string_view kIntegrators[] = {"euler", "rk2", "rk4"};    // Integrator's order
+constexpr std::string_view kJitterForms[] = {"thesis", "spacing"};      // JitterForm's order
 using D = DynamicsSettings;
 const Field kDynamicsFields[] = {
     number<&D::wind_weight>("wind_weight", kWeight).about("α (5.1)", "", "weight of the wind-field term"),
@@ -334,6 +335,12 @@ const Field kDynamicsFields[] = {
                "world (a moving torch trails at 2 V·age; docs/model.md deviation 18)"),
     choice<&D::integrator>("integrator", kIntegrators, "an integrator")
         .about("3.5 step 2", "", "integration scheme per substep: `euler`, `rk2` (midpoint) or `rk4` (classical)"),
+    choice<&D::jitter>("jitter", kJitterForms, "a jitter form")
+        .about("d(T) (eq. 4.1)", "",
+               "Brownian jitter of control points: `spacing`, one increment per frame, at most `jitter_fraction` of "
+               "the point's spacing; `thesis`, every substep at full amplitude (docs/model.md deviation 20)"),
+    number<&D::jitter_fraction>("jitter_fraction", above(0.0, 10.0))
+        .about("", "", "`spacing` jitter: largest per-frame jitter (RMS per axis) as a fraction of a point's spacing"),
 };
 
 using Sp = SplineSettings;

@@ -5,6 +5,7 @@
 #include "core/render/camera.h"
 #include "core/model/catmull_rom.h"
 #include "core/model/profile.h"
+#include "core/model/jitter.h"
 #include "core/model/separation.h"
 #include "core/model/wind.h"
 #include "kernels/df_rng.h"
@@ -185,6 +186,22 @@ void Simulation::integrate(double t)
     view.point_id = ppoint_.data();
     view.count = n;
     backend_.integrate(view, params, winds_);
+    // Spacing-scaled jitter (core/model/jitter.h) is drawn here once per frame
+    // instead of per substep on the backend.
+    const bool spacing_jitter = d.jitter == JitterForm::spacing;
+    if (spacing_jitter) {
+        const float thesis_rms_per_kelvin =
+            params.diffusion_weight * params.diffusion * static_cast<float>(std::sqrt(frame_dt()));
+        const float fraction = d.jitter_fraction.at(t);
+        jitter_rms_.resize(n);
+        i = 0;
+        for (const Spline& s : splines_)
+            for (std::size_t k = 0; k < s.points.size(); ++k, ++i)
+                jitter_rms_[i] = spacing_jitter_rms(thesis_rms_per_kelvin * s.points[k].temperature,
+                                                    point_spacing(s.points, k), fraction);
+        params.diffusion_weight = 0.0f;
+    }
+
 
     // Scatter back, measuring each attached spline's mean control-point speed
     // |Vc| for the separation test.
@@ -195,7 +212,8 @@ void Simulation::integrate(double t)
         double speed_sum = 0.0;
         int speed_count = 0;
         for (SplinePoint& p : s.points) {
-            const glm::vec3 moved(px_[i], py_[i], pz_[i]);
+            glm::vec3 moved(px_[i], py_[i], pz_[i]);
+            if (spacing_jitter) moved += frame_jitter(scene_.seed, s.id, p.id, params.step, jitter_rms_[i]);
             if (!p.end_point || s.points.size() <= 2) {
                 speed_sum += glm::length(moved - p.position) * inv_dt;
                 ++speed_count;

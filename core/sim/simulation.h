@@ -85,6 +85,7 @@ private:
     std::vector<std::uint32_t> pspline_, ppoint_;
     std::vector<df_wind> winds_;
     std::vector<float> tables_;
+    std::vector<float> jitter_rms_;  // spacing-scaled jitter per point, this frame
     std::vector<float> profiles_;
     std::vector<df_fire_spline> fire_splines_;
     FireParticles fire_;
