@@ -2,6 +2,7 @@
  * coherent: the loop body shared by every backend. */
 #ifndef DF_FIRE_H
 #define DF_FIRE_H
+#include "df_noise.h"
 #include "df_rng.h"
 #include "df_types.h"
 
@@ -86,6 +87,52 @@ DF_INLINE void df_fire_map_coherent(DF_GLOBAL_CONST float* table, DF_GLOBAL_CONS
     *age = table[ta + DF_T_AGE] * g + table[tb + DF_T_AGE] * f;
 }
 
+/* Pseudo-angle of (x, z) in turns, in [0, 1): the diamond angle, which grows
+ * monotonically with the true angle and agrees with it on the axes, without
+ * trigonometry. It only labels places around the flame for the level-2
+ * lattice, so its uneven pace (up to 1.27x) just stretches the eddies a bit. */
+DF_INLINE float df_diamond_turns(float x, float z)
+{
+    float d = (x < 0.0f ? -x : x) + (z < 0.0f ? -z : z);
+    float p = d > 0.0f ? z / d : 0.0f;
+    float a = x >= 0.0f ? p : 2.0f - p; /* -1 at -z, 0 at +x, 1 at +z, 2 at -x */
+    float turns = 0.25f * a;
+    return turns < 0.0f ? turns + 1.0f : turns;
+}
+
+/* Level 2 (docs/model.md "Noise levels"): moves a coherent particle at arc
+ * fraction u and (cx, cz) across a flame of local radius r (m) and arc length
+ * `length` by the lattice's (along the arc, around, outward) displacement. */
+DF_INLINE void df_fire_turbulence(DF_GLOBAL_CONST float* lattice, df_i32 heights, df_i32 angles, float spacing,
+                                  float length, float r, float* cx, float* u, float* cz)
+{
+    float x = *cx, z = *cz;
+    float d[3];
+    df_turbulence_lookup(lattice, heights, angles, spacing, *u * length, DF_TWO_PI * df_diamond_turns(x, z), d);
+    /* (x, z) / rho is the outward unit vector and (-z, x) / rho the one around;
+     * offsets are in units of r. Near the axis rho is held at 0.05, where the
+     * directions stop meaning much and the step stays bounded. */
+    float rho = df_maxf(DF_SQRT(x * x + z * z), 0.05f);
+    float k = 1.0f / (df_maxf(r, 1e-6f) * rho);
+    *cx = x + (d[2] * x - d[1] * z) * k;
+    *cz = z + (d[2] * z + d[1] * x) * k;
+    *u = df_clampf(*u + d[0] / df_maxf(length, 1e-6f), 0.0f, 1.0f);
+}
+
+/* The record's own lattice, or its previous frame's, applied to a particle. */
+DF_INLINE void df_fire_turbulence_now(DF_GLOBAL_CONST float* tables, const df_fire_spline* sp, float* cx, float* u,
+                                      float* cz)
+{
+    df_fire_turbulence(tables + sp->turb_offset, sp->turb_heights, sp->turb_angles, sp->turb_spacing, sp->length,
+                       sp->radius + sp->growth * *u, cx, u, cz);
+}
+DF_INLINE void df_fire_turbulence_prev(DF_GLOBAL_CONST float* tables, const df_fire_spline* sp, float* cx, float* u,
+                                       float* cz)
+{
+    df_fire_turbulence(tables + sp->prev_turb_offset, sp->prev_turb_heights, sp->prev_turb_angles,
+                       sp->prev_turb_spacing, sp->prev_length, sp->radius + sp->prev_growth * *u, cx, u, cz);
+}
+
 /* The arc fraction where the gas is `age` old, from an age map; ages outside
  * the spline clamp to its base or tip. */
 DF_INLINE float df_fire_arc_at_age(DF_GLOBAL_CONST float* map, float lo, float scale, float age)
@@ -117,12 +164,16 @@ DF_INLINE void df_fire_velocity(DF_GLOBAL_CONST float* tables, const df_fire_spl
     float up = df_fire_arc_at_age(tables + sp->prev_map_offset, sp->prev_age_lo, sp->prev_age_scale, age);
     float ax, ay, az, px, py, pz, t, a;
     if (sp->flags & DF_FIRE_COHERENT) {
-        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, sp->growth, cx, u, cz,
-                             &ax, &ay,
-                             &az, &t, &a);
+        /* each frame's position with that frame's level-2 displacement */
+        float acx = cx, acz = cz, pcx = cx, pcz = cz;
+        if (sp->flags & DF_FIRE_TURBULENCE) {
+            df_fire_turbulence_now(tables, sp, &acx, &u, &acz);
+            df_fire_turbulence_prev(tables, sp, &pcx, &up, &pcz);
+        }
+        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, sp->growth, acx, u,
+                             acz, &ax, &ay, &az, &t, &a);
         df_fire_map_coherent(tables + sp->prev_table_offset, tables + sp->prev_frame_offset, sp->radius,
-                             sp->prev_growth, cx, up, cz,
-                             &px, &py, &pz, &t, &a);
+                             sp->prev_growth, pcx, up, pcz, &px, &py, &pz, &t, &a);
     } else {
         df_fire_map(tables + sp->table_offset, sp->radius, sp->growth, cx, u, cz, &ax, &ay, &az, &t, &a);
         df_fire_map(tables + sp->prev_table_offset, sp->radius, sp->prev_growth, cx, up, cz, &px, &py, &pz, &t, &a);
@@ -163,9 +214,12 @@ DF_INLINE void df_fire_finish(DF_GLOBAL_CONST float* tables, const df_fire_splin
                               float* vx, float* vy, float* vz)
 {
     if (sp->flags & DF_FIRE_COHERENT) {
-        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, sp->growth, cx, u, cz,
-                             x, y, z,
-                             temperature, age);
+        /* displaced after the profile test, so level 2 moves particles without
+         * making them pop in and out of the flame */
+        float mcx = cx, mu = u, mcz = cz;
+        if (sp->flags & DF_FIRE_TURBULENCE) df_fire_turbulence_now(tables, sp, &mcx, &mu, &mcz);
+        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, sp->growth, mcx, mu,
+                             mcz, x, y, z, temperature, age);
     } else {
         df_fire_map(tables + sp->table_offset, sp->radius, sp->growth, cx, u, cz, x, y, z, temperature, age);
         gas_age = *age;

@@ -21,7 +21,7 @@
 #include "df_rng.h"
 
 /* Streams of the noise keys: df_key(seed, DF_STREAM_FLOW_NOISE, emitter, 0) and
- * df_key(seed, DF_STREAM_TURBULENCE, spline id, 0) are the intended keys. */
+ * df_key(seed, DF_STREAM_TURBULENCE, particle family, 0) are the keys. */
 #define DF_STREAM_FLOW_NOISE 0xf10a0u
 #define DF_STREAM_TURBULENCE 0x7b0b0u
 

@@ -91,6 +91,7 @@ typedef struct {
  * seconds ago; its gas age picks its arc fraction through the age map. */
 #define DF_FIRE_COHERENT 1u   /* flags: persistent particles instead of redraw */
 #define DF_FIRE_VELOCITY 2u   /* flags: age maps present, velocities computed */
+#define DF_FIRE_TURBULENCE 4u /* flags: coherent particles displaced by level 2 (turb_* lattices) */
 /* The step of a coherent spline's key: no redrawn frame uses it. */
 #define DF_FIRE_COHERENT_STEP 0xffffffffu
 /* Age map after each table: DF_AGE_MAP_SIZE arc fractions at evenly spaced
@@ -130,6 +131,21 @@ typedef struct {
     df_u32 prev_frame_offset; /* coherent: the previous frame's */
     float growth;          /* m: radius added at the tip, spread rate x arc length (0: none) */
     float prev_growth;     /* the previous frame's */
+    df_u32 skeleton_id;    /* the skeleton spline this record maps (spline_id is its particle family's) */
+    float length;          /* m: arc length of the spline */
+    float prev_length;     /* the previous frame's */
+    /* Level-2 turbulence lattice (DF_FIRE_TURBULENCE; kernels/df_noise.h): first
+     * float, rows (heights), columns (angles; + 1 stored) and node spacing (m). */
+    df_u32 turb_offset;
+    df_i32 turb_heights;
+    df_i32 turb_angles;
+    float turb_spacing;
+    df_u32 prev_turb_offset; /* the previous frame's lattice (this one's if none) */
+    df_i32 prev_turb_heights;
+    df_i32 prev_turb_angles;
+    float prev_turb_spacing;
+    df_u32 pad0;           /* to 40 members, a multiple of 16 bytes */
+    df_u32 pad1;
 } df_fire_spline;
 
 #endif

@@ -7,6 +7,7 @@
 #include "backends/serial/serial_backend.h"
 #include "core/sim/backend.h"
 #include "core/render/camera.h"
+#include "core/model/profile.h"
 #include "core/model/scene.h"
 #include "core/scene/scene_parse.h"
 #include "core/sim/simulation.h"
@@ -441,6 +442,16 @@ protected:
     std::unique_ptr<Backend> backend_, reference_;
 };
 
+// Every array integrate writes, got against expected.
+void expect_points_match(const PointSet& got, const PointSet& expected, const FloatTolerance& tol)
+{
+    EXPECT_TRUE(arrays_match("x", got.x, expected.x, tol));
+    EXPECT_TRUE(arrays_match("y", got.y, expected.y, tol));
+    EXPECT_TRUE(arrays_match("z", got.z, expected.z, tol));
+    EXPECT_TRUE(arrays_match("temperature", got.temperature, expected.temperature, tol));
+    EXPECT_TRUE(arrays_match("age", got.age, expected.age, tol));
+}
+
 TEST_P(BackendEquivalence, IntegrateMatchesSerial)
 {
     const std::vector<df_wind> all = four_winds();
@@ -455,11 +466,7 @@ TEST_P(BackendEquivalence, IntegrateMatchesSerial)
         const df_integrate_params params = integrate_params(int(winds.size()));
         backend_->integrate(got.view(), params, winds);
         reference_->integrate(expected.view(), params, winds);
-        EXPECT_TRUE(arrays_match("x", got.x, expected.x, tol));
-        EXPECT_TRUE(arrays_match("y", got.y, expected.y, tol));
-        EXPECT_TRUE(arrays_match("z", got.z, expected.z, tol));
-        EXPECT_TRUE(arrays_match("temperature", got.temperature, expected.temperature, tol));
-        EXPECT_TRUE(arrays_match("age", got.age, expected.age, tol));
+        expect_points_match(got, expected, tol);
         // The points moved: a comparison of untouched arrays would prove nothing.
         EXPECT_FALSE(arrays_match("x moved", got.x, test_points(all).x, kExact));
     }
@@ -484,11 +491,7 @@ TEST_P(BackendEquivalence, IntegrateOptionsMatchSerial)
             params.plume_height = 0.78f;
             backend_->integrate(got.view(), params, winds);
             reference_->integrate(expected.view(), params, winds);
-            EXPECT_TRUE(arrays_match("x", got.x, expected.x, tol));
-            EXPECT_TRUE(arrays_match("y", got.y, expected.y, tol));
-            EXPECT_TRUE(arrays_match("z", got.z, expected.z, tol));
-            EXPECT_TRUE(arrays_match("temperature", got.temperature, expected.temperature, tol));
-            EXPECT_TRUE(arrays_match("age", got.age, expected.age, tol));
+            expect_points_match(got, expected, tol);
             EXPECT_FALSE(arrays_match("y moved", got.y, test_points(winds).y, kExact));
         }
     }
@@ -516,11 +519,7 @@ TEST_P(BackendEquivalence, IntegrateFlowNoiseMatchesSerial)
             params.flow_speed = 2.0f;
             backend_->integrate(got.view(), params, winds);
             reference_->integrate(expected.view(), params, winds);
-            EXPECT_TRUE(arrays_match("x", got.x, expected.x, tol));
-            EXPECT_TRUE(arrays_match("y", got.y, expected.y, tol));
-            EXPECT_TRUE(arrays_match("z", got.z, expected.z, tol));
-            EXPECT_TRUE(arrays_match("temperature", got.temperature, expected.temperature, tol));
-            EXPECT_TRUE(arrays_match("age", got.age, expected.age, tol));
+            expect_points_match(got, expected, tol);
             // The noise acted: without it the points end elsewhere.
             params.flow_amplitude = 0.0f;
             reference_->integrate(quiet.view(), params, winds);
@@ -570,6 +569,45 @@ TEST_P(BackendEquivalence, MovingFireMatchesSerial)
             EXPECT_TRUE(moving) << "the particles should rise";
         }
     }
+}
+
+// The campfire's own frames with every particle option on: coherent
+// particles, a spreading jet, level-2 turbulence, flow noise and a plume's
+// inherited family. Each frame's records are built on the host from the
+// serial run's skeletons, so every backend must give the serial bits.
+TEST_P(BackendEquivalence, TurbulentSpreadingFireMatchesSerial)
+{
+    const SceneParseResult parsed = parse_scene_file(std::string(DRAGONFIRE_SOURCE_DIR) + "/scenes/campfire.json");
+    ASSERT_TRUE(parsed.scene.has_value());
+    Scene scene = *parsed.scene;
+    scene.fire.particles_per_segment = 600;
+    scene.fire.spread_rate = AnimatedFloat(0.1f);
+    scene.noise.turbulence.amplitude = AnimatedFloat(0.01f);
+    scene.noise.flow.amplitude = AnimatedFloat(0.3f);
+    Simulation sim(scene, *reference_);
+    bool plume_seen = false;
+    for (int n = 0; n < 30; ++n) {
+        const std::vector<Spline> previous = sim.splines();
+        sim.step();
+        for (const Spline& sp : sim.splines()) plume_seen = plume_seen || sp.particle_family != sp.id;
+        if (n % 6 != 5) continue;
+        std::vector<df_fire_spline> records;
+        std::vector<float> data;
+        ResampleScratch scratch;
+        append_fire_frame(scene, n - 1, previous, records, data, scratch);
+        const std::size_t first = append_fire_frame(scene, n, sim.splines(), records, data, scratch);
+        ASSERT_TRUE(records[first].flags & DF_FIRE_TURBULENCE);
+        const std::vector<float> profiles = concatenated_profiles(scene);
+        FireRequest request;
+        request.splines = std::span<const df_fire_spline>(records).subspan(first);
+        request.tables = data;
+        request.profiles = profiles;
+        FireParticles got;
+        backend_->generate_fire(request, got);
+        ASSERT_GT(got.size(), 1000u);
+        EXPECT_TRUE(fire_matches(got, sim.fire(), kExact)) << "frame " << n;
+    }
+    EXPECT_TRUE(plume_seen) << "the run should have a breakaway";
 }
 
 TEST_P(BackendEquivalence, SplatMatchesSerial)

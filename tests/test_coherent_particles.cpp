@@ -147,10 +147,54 @@ TEST(CoherentParticles, VelocityMatchesTheMotion)
 {
     Scene still = campfire(400);
     still.dynamics.diffusion = 0.0f;
+    still.noise.turbulence.amplitude = AnimatedFloat(0.0f);
     EXPECT_LE(velocity_error_ratio(still), 0.01);
-    // The shipped campfire (measured 0.134): above the 10 %, the
-    // share of the campfire's Brownian jitter left after smoothing.
-    EXPECT_LE(velocity_error_ratio(campfire(400)), 0.15);
+    // The shipped campfire: its spacing-scaled jitter, drawn once a frame, and
+    // its level-2 eddies' own change are what no velocity can foresee (thesis
+    // jitter: 0.134).
+    EXPECT_LE(velocity_error_ratio(campfire(400)), 0.10);
+    Scene thesis = campfire(400);
+    thesis.dynamics.jitter = JitterForm::thesis;
+    EXPECT_GT(velocity_error_ratio(thesis), 0.10);
+}
+
+// LF02's level 2 moves particles, never the skeleton: the same particles
+// exist with and without it, each displaced by about the amplitude (RMS per
+// component), and the velocity still matches the motion.
+TEST(CoherentParticles, TurbulenceDisplacesEachParticleByItsAmplitude)
+{
+    const float amplitude = 0.01f;
+    Scene still = campfire(300);
+    still.noise.turbulence.amplitude = AnimatedFloat(0.0f);
+    Scene turbulent = still;
+    turbulent.noise.turbulence.amplitude = AnimatedFloat(amplitude);
+    const auto backend = make_serial_backend();
+    Simulation a(still, *backend), b(turbulent, *backend);
+    double square = 0.0;
+    std::size_t n = 0;
+    for (int f = 0; f < 30; ++f) {
+        a.step();
+        b.step();
+        const FireParticles& pa = a.fire();
+        const FireParticles& pb = b.fire();
+        ASSERT_EQ(pa.id, pb.id) << "frame " << f;
+        if (f < 10) continue;
+        for (std::size_t i = 0; i < pa.size(); ++i) {
+            const double dx = pb.x[i] - pa.x[i], dy = pb.y[i] - pa.y[i], dz = pb.z[i] - pa.z[i];
+            square += dx * dx + dy * dy + dz * dz;
+            ++n;
+        }
+    }
+    ASSERT_GT(n, 10000u);
+    const double rms = std::sqrt(square / (3.0 * double(n)));
+    std::printf("level 2 at A = %.3f m: RMS displacement per component %.4f m\n", amplitude, rms);
+    EXPECT_NEAR(rms, amplitude, 0.3 * amplitude);
+
+    turbulent.dynamics.diffusion = 0.0f;
+    // The field's own change over the coming frame is not foreseen: at the
+    // default speed it stays a small share (0.5 m/s: 0.2).
+    EXPECT_LE(velocity_error_ratio(turbulent), 0.10);
+
 }
 
 // Frame n made again from the skeletons of frames n - 1 and n alone (no
@@ -160,6 +204,7 @@ TEST(CoherentParticles, FrameIsAPureFunctionOfTwoSkeletons)
     for (FireSampling sampling : {FireSampling::coherent, FireSampling::redraw}) {
         Scene scene = campfire(300);
         scene.fire.sampling = sampling;
+        scene.noise.turbulence.amplitude = AnimatedFloat(0.01f);  // its lattices too
         const auto backend = make_serial_backend();
         Simulation sim(scene, *backend);
         for (int n = 0; n < 30; ++n) {
@@ -215,7 +260,9 @@ struct ImageFigures {
     double ratio = 0.0;   // coarse change, lag 1 over lag 4
 };
 
-// Renders 13 frames of a scene after 24 frames of warm-up.
+// Renders kFigureFrames frames of a scene after 24 frames of warm-up: three
+// seconds, so the lag-4 changes average over several breakaways.
+constexpr int kFigureFrames = 72;
 ImageFigures image_figures(const Scene& scene)
 {
     const std::vector<std::string> names = available_backends();
@@ -225,39 +272,43 @@ ImageFigures image_figures(const Scene& scene)
     for (int f = 0; f < 24; ++f) sim.step();
     std::vector<Image> frames;
     ImageFigures out;
-    for (int f = 0; f < 13; ++f) {
+    for (int f = 0; f < kFigureFrames; ++f) {
         sim.step();
         Image image;
         sim.render(image);
-        out.grain += test::grain(image) / 13.0;
+        out.grain += test::grain(image) / kFigureFrames;
         frames.push_back(std::move(image));
     }
     out.ratio = test::coarse_change_ratio(frames);
     return out;
 }
 
-// The campfire rendered with the shipped splatter: grain <= 0.03. Its coarse
-// change ratio (8x8 blocks, lag 1 over lag 4) is printed; it is set mostly by
-// the skeleton (breakaways, Brownian kinks flowing up the spine), so the
-// particles' share is checked with separation off: coherent particles change
-// clearly less from frame to frame than redrawn ones.
+// The campfire rendered with the shipped splatter: grain <= 0.03 and a coarse
+// change ratio (8x8 blocks, lag 1 over lag 4) <= 0.7 over three seconds. The
+// ratio is set mostly by the skeleton: the thesis' per-substep jitter kinks
+// the spine anew every frame, the spacing-scaled jitter does not.
 TEST(CoherentParticles, CampfireIsSmoothAndChangesCoherently)
 {
     const Scene shipped = campfire();
     const ImageFigures coherent = image_figures(shipped);
-    std::printf("campfire coherent: grain %.4f, coarse-change ratio %.3f\n", coherent.grain, coherent.ratio);
+    Scene thesis = shipped;
+    thesis.dynamics.jitter = JitterForm::thesis;
+    thesis.fire.sampling = FireSampling::redraw;  // which ignores level 2
+    const ImageFigures redraw = image_figures(thesis);
+    std::printf("campfire: grain %.4f, coarse-change ratio %.3f; thesis jitter and redraw: grain %.4f, ratio %.3f\n",
+                coherent.grain, coherent.ratio, redraw.grain, redraw.ratio);
     RecordProperty("grain", std::to_string(coherent.grain));
     RecordProperty("coarse_change_ratio", std::to_string(coherent.ratio));
     EXPECT_LE(coherent.grain, 0.03);
-
-    Scene steady = shipped;
-    steady.separation.enabled = false;
-    const ImageFigures steady_coherent = image_figures(steady);
-    steady.fire.sampling = FireSampling::redraw;
-    const ImageFigures steady_redraw = image_figures(steady);
-    std::printf("without separation: coherent ratio %.3f, redraw ratio %.3f\n", steady_coherent.ratio,
-                steady_redraw.ratio);
-    EXPECT_LT(steady_coherent.ratio, steady_redraw.ratio - 0.05);
+    EXPECT_LE(coherent.ratio, 0.7);
+    EXPECT_LT(coherent.ratio, redraw.ratio);
+    // Without LF02's level 2 (docs/model.md "Noise levels") as well.
+    Scene smooth = shipped;
+    smooth.noise.turbulence.amplitude = AnimatedFloat(0.0f);
+    const ImageFigures calm = image_figures(smooth);
+    std::printf("campfire without level 2: grain %.4f, coarse-change ratio %.3f\n", calm.grain, calm.ratio);
+    EXPECT_LE(calm.grain, 0.03);
+    EXPECT_LE(calm.ratio, 0.7);
 }
 
 }  // namespace

@@ -526,6 +526,17 @@ TEST(SceneValidation, StartAgeMustBeBelowMaxAge)
                             "1 is not below dynamics.max_age (1) at t=0 s (expected start_age < max_age)"));
 }
 
+TEST(SceneValidation, TurbulenceScalesMustBeOrdered)
+{
+    EXPECT_TRUE(has_problem(parse(with(R"("noise": {"turbulence": {"scale_min": 0.5, "scale_max": 0.1}})")),
+                            "noise.turbulence.scale_min",
+                            "0.5 is above noise.turbulence.scale_max (0.1) at t=0 s (expected scale_min <= scale_max)"));
+    EXPECT_TRUE(parse(with(R"("noise": {"turbulence": {"amplitude": 0.01, "scale_min": 0.1, "scale_max": 0.1}})"))
+                    .scene.has_value());
+    EXPECT_TRUE(has_problem(parse(with(R"("dynamics": {"jitter": "spacey"})")), "dynamics.jitter",
+                            "\"spacey\" is not a jitter form (expected one of \"thesis\", \"spacing\")"));
+}
+
 TEST(SceneValidation, CrossFieldRuleSkipsAValueAlreadyReported)
 {
     // Only the bad type is reported, not a comparison against the default.

@@ -303,9 +303,13 @@ std::size_t fire_chunk_as(const float* tables, const float* profiles, const df_f
 std::size_t fire_chunk(const float* tables, const float* profiles, const df_fire_spline& spline, const FireChunk& ch,
                        std::uint8_t* flags, bool write, FireParticles& out)
 {
-    switch (spline.flags & (DF_FIRE_COHERENT | DF_FIRE_VELOCITY)) {
+    constexpr df_u32 kTurbulent = DF_FIRE_COHERENT | DF_FIRE_VELOCITY | DF_FIRE_TURBULENCE;
+    switch (spline.flags & kTurbulent) {
+    case kTurbulent: return fire_chunk_as<kTurbulent>(tables, profiles, spline, ch, flags, write, out);
     case DF_FIRE_COHERENT | DF_FIRE_VELOCITY:
         return fire_chunk_as<DF_FIRE_COHERENT | DF_FIRE_VELOCITY>(tables, profiles, spline, ch, flags, write, out);
+    case DF_FIRE_COHERENT | DF_FIRE_TURBULENCE:
+        return fire_chunk_as<DF_FIRE_COHERENT | DF_FIRE_TURBULENCE>(tables, profiles, spline, ch, flags, write, out);
     case DF_FIRE_COHERENT: return fire_chunk_as<DF_FIRE_COHERENT>(tables, profiles, spline, ch, flags, write, out);
     case DF_FIRE_VELOCITY: return fire_chunk_as<DF_FIRE_VELOCITY>(tables, profiles, spline, ch, flags, write, out);
     default: return fire_chunk_as<0u>(tables, profiles, spline, ch, flags, write, out);

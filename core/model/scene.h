@@ -147,8 +147,36 @@ struct FlowNoiseSettings {
     AnimatedFloat speed{2.0f};      // U, m/s: rise speed of the pattern
 };
 
+// LF02's level 2 (docs/model.md "Noise levels"): Kolmogorov turbulence in the
+// flame's parametric space that displaces coherent fire particles. Amplitude 0
+// (the default) leaves every particle where the spline puts it, bit for bit.
+struct TurbulenceSettings {
+    AnimatedFloat amplitude{0.0f};  // A, m: RMS of each displacement component; 0.01 suits a campfire
+    AnimatedFloat scale_max{0.1f};  // l_max, m: largest eddy
+    AnimatedFloat scale_min{0.02f}; // l_min, m: smallest eddy (sets the lattice spacing l_min / 2)
+    AnimatedFloat speed{0.1f};      // U, m/s: speed of the largest eddies; they turn over in l_max / U
+};
+
 struct NoiseSettings {
     FlowNoiseSettings flow;
+    TurbulenceSettings turbulence;
+};
+
+// Smoke (docs/model.md "Smoke"): soot particles that leave the cooling flame
+// (attached tips and separated plumes), drift with the wind and the flow noise,
+// rise ever slower, grow and fade; rendered as absorbing over the fire. Off by
+// default, so scenes without it keep their bits and their speed.
+struct SmokeSettings {
+    bool enabled = false;
+    AnimatedFloat rate{60.0f};        // particles/s from each attached flame's tip and each plume
+    AnimatedFloat lifetime{2.5f};     // s, mean life (each particle's is 0.75-1.25x this)
+    AnimatedFloat density{0.15f};     // optical depth through the centre of a puff at birth size
+    AnimatedFloat size{0.08f};        // m, puff diameter at birth
+    AnimatedFloat growth{0.15f};      // m/s, diameter growth (spreading) with age
+    AnimatedFloat rise_speed{0.8f};   // m/s, buoyant rise at birth
+    AnimatedFloat rise_decay{1.5f};   // s, e-folding time of the rise
+    AnimatedFloat turbulence{0.15f};  // m/s, RMS of the puffs' own curl-noise eddies (4 x size across)
+    glm::vec3 color{0.05f, 0.05f, 0.05f};  // linear RGB a fully opaque puff shows (soot is dark)
 };
 
 struct Scene {

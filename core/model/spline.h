@@ -21,6 +21,10 @@ struct SplinePoint {
 
 struct Spline {
     std::uint32_t id = 0;      // unique in the simulation; keys random numbers
+    // The spline whose coherent fire particles this one carries: its own id for
+    // a base spline; a plume keeps its parent's, so a breakaway hands the
+    // particles above the cut on unchanged (docs/model.md "Coherent fire particles").
+    std::uint32_t particle_family = 0;
     int emitter = 0;
     bool separated = false;    // a buoyant plume cut off by separation (3.6)
     float plume_time_left = 0.0f;  // s, separated splines only (A i^3)

@@ -492,14 +492,67 @@ const Table& flow_noise_table()
     return table;
 }
 
+// LF02's level-2 turbulence (docs/model.md "Noise levels"). scale_min <=
+// scale_max is a cross-field rule (rules.cpp).
+using TN = TurbulenceSettings;
+const Field kTurbulenceFields[] = {
+    number<&TN::amplitude>("amplitude", closed(0.0, 10.0, "metres"))
+        .about("A (3.2 item 6)", "m",
+               "RMS of each component of the displacement of coherent fire particles; 0: off"),
+    number<&TN::scale_max>("scale_max", closed(0.001, 100.0, "metres")).about("ℓ_max", "m", "largest eddy"),
+    number<&TN::scale_min>("scale_min", closed(0.001, 100.0, "metres"))
+        .about("ℓ_min", "m", "smallest eddy; the lattice particles read is ℓ_min / 2 fine")
+        .with_note("≤ `scale_max`"),
+    number<&TN::speed>("speed", closed(0.0, 100.0, "m/s"))
+        .about("U", "m/s", "speed of the largest eddies: they turn over in scale_max / speed, smaller ones faster; 0 freezes them"),
+};
+
+const Table& turbulence_table()
+{
+    static const Table table("noise.turbulence", kTurbulenceFields, &prototype<TurbulenceSettings>);
+    return table;
+}
+
 using N = NoiseSettings;
 const Field kNoiseFields[] = {
     object<&N::flow>("flow", flow_noise_table()).about("", "", "level 1: flow noise carried up the flame; see `noise.flow`"),
+    object<&N::turbulence>("turbulence", turbulence_table())
+        .about("", "", "level 2: turbulence that displaces the fire particles; see `noise.turbulence`"),
 };
 
 const Table& noise_table()
 {
     static const Table table("noise", kNoiseFields, &prototype<NoiseSettings>);
+    return table;
+}
+
+// Soot puffs (docs/model.md "Smoke"). The memory budget (budget.cpp) bounds
+// rate x lifetime x sources.
+using SM = SmokeSettings;
+const Field kSmokeFields[] = {
+    flag<&SM::enabled>("enabled").about("", "", "emit and render smoke; off: nothing of it runs"),
+    number<&SM::rate>("rate", closed(0.0, 1e6, "particles per second"))
+        .about("", "1/s", "puffs per second leaving each attached flame's tip and each separated plume"),
+    number<&SM::lifetime>("lifetime", above(0.0, 3600.0, "seconds"))
+        .about("", "s", "mean life of a puff (each lives 0.75 to 1.25 times this); it fades in and out"),
+    number<&SM::density>("density", closed(0.0, 100.0, "optical depth"))
+        .about("", "", "optical depth through a puff's centre at birth; falls as 1/size² as it grows"),
+    number<&SM::size>("size", above(0.0, 100.0, "metres")).about("", "m", "puff diameter at birth"),
+    number<&SM::growth>("growth", closed(0.0, 100.0, "m/s")).about("", "m/s", "puff diameter growth per second of age"),
+    number<&SM::rise_speed>("rise_speed", closed(0.0, 100.0, "m/s"))
+        .about("", "m/s", "buoyant rise at birth, on top of the wind fields and `noise.flow`"),
+    number<&SM::rise_decay>("rise_decay", above(0.0, 1e4, "seconds"))
+        .about("", "s", "e-folding time of the rise: it slows as the soot mixes with cold air"),
+    number<&SM::turbulence>("turbulence", closed(0.0, 10.0, "m/s"))
+        .about("", "m/s",
+               "RMS of each component of the puffs' own divergence-free eddies, 4 × `size` across, rising with "
+               "them; 0: none"),
+    vec3<&SM::color>("color", kColor).about("", "", "linear RGB of an opaque puff (soot is dark: about 0.05)"),
+};
+
+const Table& smoke_table()
+{
+    static const Table table("smoke", kSmokeFields, &prototype<SmokeSettings>);
     return table;
 }
 
@@ -618,7 +671,8 @@ const Table& scene_table()
 std::vector<const Table*> all_tables()
 {
     return {&scene_table(),        &table_of("dynamics"), &table_of("spline"), &table_of("separation"),
-            &table_of("fire"),     &noise_table(),        &flow_noise_table(),
+            &table_of("fire"),     &noise_table(),        &flow_noise_table(),    &turbulence_table(),
+            &smoke_table(),
             &table_of("emitters[i]"), &table_of("wind[i]"), &table_of("render"), &camera_table()};
 }
 

@@ -116,6 +116,9 @@ void check_relations(Checker& c, const Scene& s)
     // calibration does that for mid-size fires); above H_p a test can still happen.
     require(c, p.max_height, "separation.max_height", p.persistent_height, "separation.persistent_height",
             [](float a, float b) { return a > b; }, "not above", "max_height > persistent_height");
+    const TurbulenceSettings& turbulence = s.noise.turbulence;
+    require(c, turbulence.scale_min, "noise.turbulence.scale_min", turbulence.scale_max, "noise.turbulence.scale_max",
+            [](float a, float b) { return a <= b; }, "above", "scale_min <= scale_max");
     check_camera(c, s.render.camera);
 }
 

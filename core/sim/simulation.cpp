@@ -4,11 +4,12 @@
 #include "core/model/calibration.h"
 #include "core/render/camera.h"
 #include "core/model/catmull_rom.h"
-#include "core/model/profile.h"
 #include "core/model/jitter.h"
 #include "core/model/separation.h"
+#include "core/model/profile.h"
 #include "core/model/wind.h"
 #include "kernels/df_rng.h"
+#include "kernels/df_noise.h"
 
 #include <glm/geometric.hpp>
 
@@ -56,6 +57,7 @@ Simulation::Simulation(const Scene& scene, Backend& backend) : scene_(scene), ba
             Spline s;
             s.id = next_spline_id_++;
             s.emitter = static_cast<int>(e);
+            s.particle_family = s.id;
             splines_.push_back(std::move(s));
             emitter_slot_.push_back(j);
         }
@@ -173,19 +175,6 @@ void Simulation::integrate(double t)
     for (const WindSettings& w : scene_.wind) winds_.push_back(make_wind(w, t));
     params.wind_count = static_cast<df_i32>(winds_.size());
 
-    PointArrays view;
-    view.x = px_.data();
-    view.y = py_.data();
-    view.z = pz_.data();
-    view.temperature = pt_.data();
-    view.age = pa_.data();
-    view.vx = pvx_.data();
-    view.vy = pvy_.data();
-    view.vz = pvz_.data();
-    view.spline_id = pspline_.data();
-    view.point_id = ppoint_.data();
-    view.count = n;
-    backend_.integrate(view, params, winds_);
     // Spacing-scaled jitter (core/model/jitter.h) is drawn here once per frame
     // instead of per substep on the backend.
     const bool spacing_jitter = d.jitter == JitterForm::spacing;
@@ -213,6 +202,19 @@ void Simulation::integrate(double t)
         int speed_count = 0;
         for (SplinePoint& p : s.points) {
             glm::vec3 moved(px_[i], py_[i], pz_[i]);
+    PointArrays view;
+    view.x = px_.data();
+    view.y = py_.data();
+    view.z = pz_.data();
+    view.temperature = pt_.data();
+    view.age = pa_.data();
+    view.vx = pvx_.data();
+    view.vy = pvy_.data();
+    view.vz = pvz_.data();
+    view.spline_id = pspline_.data();
+    view.point_id = ppoint_.data();
+    view.count = n;
+    backend_.integrate(view, params, winds_);
             if (spacing_jitter) moved += frame_jitter(scene_.seed, s.id, p.id, params.step, jitter_rms_[i]);
             if (!p.end_point || s.points.size() <= 2) {
                 speed_sum += glm::length(moved - p.position) * inv_dt;
@@ -347,6 +349,7 @@ void Simulation::separate_and_retire(double t)
     for (Spline& s : splines_) {
         auto dead = std::find_if(s.points.begin(), s.points.end(), [&](const SplinePoint& p) { return p.age > max_age; });
         s.points.erase(dead, s.points.end());
+            plume.particle_family = s.particle_family;
         if (!s.points.empty()) s.points.back().end_point = true;
     }
     // Plumes expire after A i^3 seconds, or when too few points are left.
@@ -429,10 +432,10 @@ void build_coherent_frames(const float* table, float* frames)
 
 // The previous frame's record of spline `id` among records[0, end), or null.
 const df_fire_spline* find_previous(const std::vector<df_fire_spline>& records, std::size_t end, df_u32 step,
-                                    std::uint32_t id)
+                                    std::uint32_t skeleton_id)
 {
     for (std::size_t r = 0; r < end; ++r)
-        if (records[r].step == step && records[r].spline_id == id) return &records[r];
+        if (records[r].step == step && records[r].skeleton_id == skeleton_id) return &records[r];
     return nullptr;
 }
 
@@ -447,6 +450,64 @@ void set_coherent_range(df_fire_spline& fs, double now, double rate, float lo, f
     const double k_last = std::floor(rate * (now - tau_lo));
     if (k_last < k_first) return;
     const double count = std::min(k_last - k_first + 1.0, double(std::numeric_limits<df_u32>::max()));
+// Level 2 (docs/model.md "Noise levels"): the record's turbulence lattice at
+// time `now`, appended to its data, for coherent particles to read. Its
+// spacing is l_min / 2, widened where a long or wide flame would need more
+// than kMaxLatticeNodes nodes (the smallest eddies then blur a little).
+constexpr long kMaxLatticeNodes = 1L << 16;
+
+void append_turbulence_lattice(const Scene& scene, double now, std::uint32_t family, df_fire_spline& fs,
+                               std::vector<float>& data)
+{
+    const TurbulenceSettings& ts = scene.noise.turbulence;
+    const df_turbulence_params p{ts.amplitude.at(now), ts.scale_max.at(now), ts.scale_min.at(now), ts.speed.at(now)};
+    if (!(p.amplitude > 0.0f) || !std::isfinite(fs.length)) return;
+    // Start where the rows alone fit, so the int row count cannot overflow.
+    float spacing = std::max(df_turbulence_spacing(&p), fs.length / float(kMaxLatticeNodes));
+    df_i32 heights = 0, angles = 0;
+    for (;;) {
+        heights = df_turbulence_heights(fs.length, spacing);
+        angles = df_turbulence_angles(fs.radius, spacing);
+        if (long(heights) * long(angles + 1) <= kMaxLatticeNodes) break;
+        spacing *= 1.25f;
+    }
+    fs.flags |= DF_FIRE_TURBULENCE;
+    fs.turb_offset = static_cast<df_u32>(data.size());
+    fs.turb_heights = heights;
+    fs.turb_angles = angles;
+    fs.turb_spacing = spacing;
+    fs.prev_turb_offset = fs.turb_offset;
+    fs.prev_turb_heights = heights;
+    fs.prev_turb_angles = angles;
+    fs.prev_turb_spacing = spacing;
+    const df_u32 key = df_key(scene.seed, DF_STREAM_TURBULENCE, family, 0u);
+    data.resize(data.size() + df_turbulence_lattice_floats(heights, angles));
+    float* node = data.data() + fs.turb_offset;
+    for (df_i32 i = 0; i < heights; ++i)
+        for (df_i32 j = 0; j <= angles; ++j, node += 3)
+            df_turbulence_node(&p, key, fs.radius, spacing, angles, i, j, static_cast<float>(now), node);
+}
+
+// A family's records cover adjacent gas-age ranges (a plume's starts where
+// its parent was cut), so their particle ranges may share a boundary index
+// after rounding: the later record gives it up, keeping every id unique.
+void clip_to_family(df_fire_spline& fs, const std::vector<df_fire_spline>& records, std::size_t first)
+{
+    for (std::size_t r = first; r < records.size() && fs.candidates > 0; ++r) {
+        const df_fire_spline& o = records[r];
+        if (o.spline_id != fs.spline_id || o.candidates == 0) continue;
+        const df_u32 o_end = o.first + o.candidates, fs_end = fs.first + fs.candidates;
+        if (fs.first < o.first && fs_end > o.first) {
+            fs.candidates = o.first - fs.first;  // overlaps o's start: end before it
+        } else if (fs.first >= o.first && fs.first < o_end) {
+            const df_u32 skip = std::min(o_end - fs.first, fs.candidates);  // starts inside o: start after it
+            fs.first += skip;
+            fs.candidates -= skip;
+            fs.tau_first -= float(skip) * fs.birth_interval;
+        }
+    }
+}
+
     fs.candidates = static_cast<df_u32>(count);
     // Ids wrap modulo 2^32 (unique while a spline holds fewer particles).
     fs.first = static_cast<df_u32>(static_cast<std::int64_t>(k_first));
@@ -484,7 +545,8 @@ std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spl
         df_fire_spline fs{};
         build_age_map(table, table + kTableFloats, &fs.age_lo, &fs.age_scale);
         if (coherent) build_coherent_frames(table, table + kTableFloats + DF_AGE_MAP_SIZE);
-        fs.spline_id = s.id;
+        fs.spline_id = coherent ? s.particle_family : s.id;
+        fs.skeleton_id = s.id;
         fs.step = step;
         fs.flags = DF_FIRE_VELOCITY | (coherent ? DF_FIRE_COHERENT : 0u);
         fs.table_offset = static_cast<df_u32>(offset);
@@ -503,16 +565,22 @@ std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spl
         fs.prev_frame_offset = fs.frame_offset;
         fs.prev_age_lo = fs.age_lo;
         fs.prev_age_scale = fs.age_scale;
-        if (const df_fire_spline* prev = find_previous(records, first, step - 1u, s.id)) {
+        // A plume's first frame moves on from its parent's skeleton.
+        const df_fire_spline* prev = find_previous(records, first, step - 1u, s.id);
+        if (!prev && coherent && s.particle_family != s.id)
+            prev = find_previous(records, first, step - 1u, s.particle_family);
+        if (prev) {
             fs.prev_table_offset = prev->table_offset;
             fs.prev_map_offset = prev->map_offset;
+        fs.length = length;
+        fs.prev_length = length;
             fs.prev_frame_offset = prev->frame_offset;
             fs.prev_age_lo = prev->age_lo;
             fs.prev_age_scale = prev->age_scale;
             fs.prev_growth = prev->growth;
         }
         if (coherent) {
-            fs.key = df_key(scene.seed, DF_STREAM_FIRE, DF_FIRE_COHERENT_STEP, s.id);
+            fs.key = df_key(scene.seed, DF_STREAM_FIRE, DF_FIRE_COHERENT_STEP, s.particle_family);
             const float hi = fs.age_scale > 0.0f ? fs.age_lo + float(DF_AGE_MAP_SIZE - 1) / fs.age_scale : fs.age_lo;
             set_coherent_range(fs, now, rate, fs.age_lo, hi);
         } else {
@@ -521,14 +589,25 @@ std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spl
         }
         records.push_back(fs);
     }
+            fs.prev_length = prev->length;
     return first;
 }
 
 void drop_fire_records(std::vector<df_fire_spline>& records, std::vector<float>& data, std::size_t count)
 {
+            clip_to_family(fs, records, first);
+            append_turbulence_lattice(scene, now, s.particle_family, fs, data);
+            if (prev && (prev->flags & DF_FIRE_TURBULENCE) && (fs.flags & DF_FIRE_TURBULENCE)) {
+                fs.prev_turb_offset = prev->turb_offset;
+                fs.prev_turb_heights = prev->turb_heights;
+                fs.prev_turb_angles = prev->turb_angles;
+                fs.prev_turb_spacing = prev->turb_spacing;
+            }
     count = std::min(count, records.size());
     if (count == 0) return;
-    const std::size_t floats = std::min(data.size(), count * kFireRecordFloats);
+    // Records' data lie in record order; a record with a lattice holds more
+    // than kFireRecordFloats.
+    const std::size_t floats = count < records.size() ? records[count].table_offset : data.size();
     records.erase(records.begin(), records.begin() + static_cast<std::ptrdiff_t>(count));
     data.erase(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(floats));
     const df_u32 shift = static_cast<df_u32>(floats);
@@ -547,11 +626,17 @@ void drop_fire_records(std::vector<df_fire_spline>& records, std::vector<float>&
 // Step 5: arc tables and age maps in the core, particles on the backend. The
 // previous frame's records stay in fire_splines_/tables_ (before this frame's)
 // for velocities; older ones are dropped.
+        r.turb_offset = (r.flags & DF_FIRE_TURBULENCE) ? r.turb_offset - shift : 0u;
 void Simulation::generate_fire(double)
 {
     auto phase = Clock::now();
     const df_u32 previous = static_cast<df_u32>(frames_done_) - 1u;
     std::size_t stale = 0;
+        r.prev_turb_offset = r.turb_offset;
+        r.prev_turb_heights = r.turb_heights;
+        r.prev_turb_angles = r.turb_angles;
+        r.prev_turb_spacing = r.turb_spacing;
+        r.prev_length = r.length;
     while (stale < fire_splines_.size() && fire_splines_[stale].step != previous) ++stale;
     drop_fire_records(fire_splines_, tables_, stale);
     lengths_.assign(splines_.size(), 0.0f);
