@@ -131,6 +131,25 @@ nb::dict fire_particles(PySimulation& s)
     return out;
 }
 
+nb::dict smoke_particles(PySimulation& s)
+{
+    BusyGuard guard(s);
+    const dragonfire::SmokeView smoke = s.sim.smoke();
+    nb::dict out;
+    out["x"] = numpy_copy(smoke.x);
+    out["y"] = numpy_copy(smoke.y);
+    out["z"] = numpy_copy(smoke.z);
+    out["vx"] = numpy_copy(smoke.vx);
+    out["vy"] = numpy_copy(smoke.vy);
+    out["vz"] = numpy_copy(smoke.vz);
+    out["temperature"] = numpy_copy(smoke.temperature);
+    out["age"] = numpy_copy(smoke.age);
+    out["size"] = numpy_copy(smoke.size);
+    out["density"] = numpy_copy(smoke.density);
+    out["id"] = numpy_copy(std::vector<std::uint64_t>(smoke.id.begin(), smoke.id.end()), {smoke.id.size()});
+    return out;
+}
+
 nb::dict spline_dict(const dragonfire::SkeletonSpline& spline)
 {
     const std::size_t n = spline.points.size();
@@ -182,6 +201,7 @@ nb::dict stats(PySimulation& s)
     out["segments"] = st.segments;
     out["control_points"] = st.control_points;
     out["fire_particles"] = st.fire_particles;
+    out["smoke_particles"] = st.smoke_particles;
     out["separations"] = st.separations;
     out["flame_length"] = st.flame_length;
     out["fire_centroid"] = vec3_tuple(st.fire_centroid);
@@ -270,6 +290,10 @@ void bind_simulation(nb::module_& m)
              "The current frame's fire particles: a dict of 1-D numpy arrays, float32 x, y, z, temperature, age, "
              "vx, vy, vz (m/s) and uint64 id (spline id << 32 | particle index; a coherent particle keeps it "
              "across frames), copies that stay valid after the next step().")
+        .def("smoke_particles", &smoke_particles,
+             "The current frame's soot puffs (empty unless the scene sets smoke.enabled): a dict of 1-D numpy "
+             "arrays, float32 x, y, z, vx, vy, vz (m/s), temperature, age, size (m, diameter), density (optical "
+             "depth through the centre) and uint64 id (top bit set; kept across frames), copies.")
         .def("splines", &splines,
              "The current skeleton: a list of dicts (id, emitter, separated, and numpy arrays position (N,3), "
              "velocity (N,3), temperature, age, end_point, point_id), copies.")

@@ -30,6 +30,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_scene_validation.cpp
   test_separation.cpp
   test_simulation.cpp
+  test_smoke.cpp
   test_wind.cpp
 )
 add_executable(dragonfire_tests ${DRAGONFIRE_TEST_SOURCES})

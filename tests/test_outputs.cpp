@@ -46,12 +46,14 @@ std::vector<std::string> folder_entries(const fs::path& folder)
 }
 
 // A minimal PLY reader, independent of the writer: header lines, then the
-// little-endian float payload.
+// little-endian payload: each vertex's 4-byte properties as floats (uint bits
+// kept), its uchar properties apart.
 struct ParsedPly {
     std::vector<std::string> header_lines;
     std::size_t vertex_count = 0;
     std::vector<std::string> properties;  // "float x", ...
-    std::vector<float> payload;
+    std::vector<float> payload;           // the 4-byte properties, vertex after vertex
+    std::vector<unsigned char> bytes;     // the uchar properties, vertex after vertex
     std::size_t trailing_bytes = 0;       // payload bytes beyond vertex_count vertices
 };
 
@@ -69,15 +71,23 @@ ParsedPly parse_ply(const std::string& bytes)
     }
     const std::size_t payload_begin = header_end + end.size();
     const std::size_t payload_bytes = bytes.size() - payload_begin;
-    const std::size_t expected = ply.vertex_count * ply.properties.size() * 4;
+    std::size_t stride = 0;
+    for (const std::string& property : ply.properties) stride += property.rfind("uchar ", 0) == 0 ? 1 : 4;
+    const std::size_t expected = ply.vertex_count * stride;
     if (payload_bytes < expected) throw std::runtime_error("payload shorter than the header says");
     ply.trailing_bytes = payload_bytes - expected;
-    ply.payload.resize(expected / 4);
-    for (std::size_t i = 0; i < ply.payload.size(); ++i) {
-        const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + payload_begin + 4 * i);
-        const std::uint32_t bits = std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 |
-                                   std::uint32_t{p[3]} << 24;
-        ply.payload[i] = std::bit_cast<float>(bits);
+    const auto* p = reinterpret_cast<const unsigned char*>(bytes.data() + payload_begin);
+    for (std::size_t v = 0; v < ply.vertex_count; ++v) {
+        for (const std::string& property : ply.properties) {
+            if (property.rfind("uchar ", 0) == 0) {
+                ply.bytes.push_back(*p++);
+                continue;
+            }
+            const std::uint32_t bits = std::uint32_t{p[0]} | std::uint32_t{p[1]} << 8 | std::uint32_t{p[2]} << 16 |
+                                       std::uint32_t{p[3]} << 24;
+            ply.payload.push_back(std::bit_cast<float>(bits));
+            p += 4;
+        }
     }
     return ply;
 }
@@ -120,8 +130,10 @@ TEST(PlyWriter, HeaderListsFormatCommentVertexCountAndProperties)
               "property float vx\n"
               "property float vy\n"
               "property float vz\n"
+              "property float density\n"
               "property uint spline\n"
               "property uint id\n"
+              "property uchar kind\n"
               "end_header\n");
 }
 
@@ -141,20 +153,22 @@ TEST(PlyWriter, PayloadRoundTripsBitForBitAcrossChunkBoundaries)
     EXPECT_EQ(ply.vertex_count, particles.size());
     EXPECT_EQ(ply.properties, (std::vector<std::string>{"float x", "float y", "float z", "float temperature",
                                                          "float age", "float vx", "float vy", "float vz",
-                                                         "uint spline", "uint id"}));
+                                                         "float density", "uint spline", "uint id", "uchar kind"}));
     EXPECT_EQ(ply.trailing_bytes, 0u);
     EXPECT_EQ(bytes.size(), ply_header(particles.size(), 3).size() + particles.size() * ply_vertex_bytes);
 
     std::size_t mismatches = 0;
     for (std::size_t i = 0; i < particles.size(); ++i) {
-        const std::uint32_t expected[10] = {
+        const std::uint32_t expected[11] = {
             std::bit_cast<std::uint32_t>(particles.x[i]),  std::bit_cast<std::uint32_t>(particles.y[i]),
             std::bit_cast<std::uint32_t>(particles.z[i]),  std::bit_cast<std::uint32_t>(particles.temperature[i]),
             std::bit_cast<std::uint32_t>(particles.age[i]), std::bit_cast<std::uint32_t>(particles.vx[i]),
             std::bit_cast<std::uint32_t>(particles.vy[i]), std::bit_cast<std::uint32_t>(particles.vz[i]),
-            std::uint32_t(particles.id[i] >> 32),          std::uint32_t(particles.id[i])};
-        for (int k = 0; k < 10; ++k) {
-            const std::uint32_t got = std::bit_cast<std::uint32_t>(ply.payload[i * 10 + k]);
+            0u /* density: fire carries no soot */,        std::uint32_t(particles.id[i] >> 32),
+            std::uint32_t(particles.id[i])};
+        if (ply.bytes[i] != 0 && ++mismatches <= 5) ADD_FAILURE() << "vertex " << i << ": kind is not 0 (fire)";
+        for (int k = 0; k < 11; ++k) {
+            const std::uint32_t got = std::bit_cast<std::uint32_t>(ply.payload[i * 11 + k]);
             if (got != expected[k]) {
                 if (++mismatches <= 5) ADD_FAILURE() << "vertex " << i << " property " << k << ": got bits " << got
                                                      << ", expected " << expected[k];
@@ -175,11 +189,11 @@ TEST(PlyWriter, AbsentVelocitiesAndIdsAreWrittenAsZeroAndIndex)
     const fs::path file = dir.path() / "bare.ply";
     write_ply(particles, 1, file);
     const ParsedPly ply = parse_ply(read_bytes(file));
-    ASSERT_EQ(ply.payload.size(), 50u);
+    ASSERT_EQ(ply.payload.size(), 55u);
     for (std::size_t i = 0; i < 5; ++i) {
-        for (int k = 5; k < 8; ++k) EXPECT_EQ(ply.payload[i * 10 + k], 0.0f);
-        EXPECT_EQ(std::bit_cast<std::uint32_t>(ply.payload[i * 10 + 8]), 0u);
-        EXPECT_EQ(std::bit_cast<std::uint32_t>(ply.payload[i * 10 + 9]), std::uint32_t(i));
+        for (int k = 5; k < 8; ++k) EXPECT_EQ(ply.payload[i * 11 + k], 0.0f);
+        EXPECT_EQ(std::bit_cast<std::uint32_t>(ply.payload[i * 11 + 9]), 0u);
+        EXPECT_EQ(std::bit_cast<std::uint32_t>(ply.payload[i * 11 + 10]), std::uint32_t(i));
     }
 }
 
@@ -192,7 +206,7 @@ TEST(PlyWriter, ZeroParticlesGiveAValidEmptyFile)
     EXPECT_EQ(bytes, ply_header(0, 1));
     const ParsedPly ply = parse_ply(bytes);
     EXPECT_EQ(ply.vertex_count, 0u);
-    EXPECT_EQ(ply.properties.size(), 10u);
+    EXPECT_EQ(ply.properties.size(), 12u);
     EXPECT_TRUE(ply.payload.empty());
 }
 

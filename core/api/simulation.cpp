@@ -94,6 +94,16 @@ FireView Simulation::fire() const
             {fire.id.data(), n}};
 }
 
+SmokeView Simulation::smoke() const
+{
+    const core::SmokeParticles& smoke = data_->simulation->smoke();
+    const std::size_t n = smoke.count();
+    return {{smoke.x.data(), n},   {smoke.y.data(), n},           {smoke.z.data(), n},
+            {smoke.vx.data(), n},  {smoke.vy.data(), n},          {smoke.vz.data(), n},
+            {smoke.temperature.data(), n}, {smoke.age.data(), n}, {smoke.size.data(), n},
+            {smoke.density.data(), n},     {smoke.id.data(), n}};
+}
+
 std::vector<SkeletonSpline> Simulation::skeleton() const
 {
     std::vector<SkeletonSpline> result;
@@ -123,6 +133,7 @@ FrameStats Simulation::stats() const
     out.segments = s.segments;
     out.control_points = s.control_points;
     out.fire_particles = s.fire_particles;
+    out.smoke_particles = s.smoke_particles;
     out.separations = s.separations;
     out.flame_length = s.flame_length;
     out.fire_centroid = to_public(s.fire_centroid);

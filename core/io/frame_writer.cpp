@@ -109,7 +109,7 @@ const FrameStats& FrameWriter::write(Simulation& simulation, Image& image, int f
         }
         if (kinds_.particles) {
             const Clock::time_point write_start = Clock::now();
-            write_ply(simulation.fire(), frame, files.stage(layout_.particle_file(frame)));
+            write_ply(simulation.fire(), simulation.smoke(), frame, files.stage(layout_.particle_file(frame)));
             extras.timings_ms.emplace_back("write_particles", milliseconds_since(write_start));
         }
         files.commit();

@@ -1,9 +1,13 @@
-// Fire particles as a binary little-endian PLY file (x y z temperature age
-// vx vy vz float32, then spline id uint32 and particle id uint32), the cache
-// format DCCs and point-cloud tools read directly.
+// Fire and smoke particles as a binary little-endian PLY file, the cache
+// format DCCs and point-cloud tools read directly: per vertex x y z
+// temperature age vx vy vz density (float32), spline and id (uint32, the
+// particle's 64-bit id in two halves), kind (uchar: 0 fire, 1 smoke). Fire
+// comes first; a fire particle's density is 0 (it carries no soot), a smoke
+// particle's its current optical depth through the centre (docs/rendering.md).
 #pragma once
 
 #include "core/model/fire_particles.h"
+#include "core/model/smoke_particles.h"
 
 #include <cstddef>
 #include <cstdint>
@@ -14,8 +18,12 @@ namespace dragonfire::core {
 
 class AtomicFile;
 
-// Bytes of one vertex in the payload: eight float32 and two uint32 properties.
-inline constexpr std::size_t ply_vertex_bytes = 8 * sizeof(float) + 2 * sizeof(std::uint32_t);
+// Bytes of one vertex in the payload: nine float32, two uint32 and one uchar.
+inline constexpr std::size_t ply_vertex_bytes = 9 * sizeof(float) + 2 * sizeof(std::uint32_t) + 1;
+
+// The vertex's `kind` values.
+inline constexpr unsigned char ply_kind_fire = 0;
+inline constexpr unsigned char ply_kind_smoke = 1;
 
 // The complete header, ending with "end_header\n"; frame is the 1-based
 // number of the file, recorded in a comment.
@@ -27,5 +35,8 @@ std::string ply_header(std::size_t vertex_count, int frame);
 void write_ply(const FireParticles& particles, int frame, const std::filesystem::path& file);
 // The same into a file not yet committed (a frame stages all its files first).
 void write_ply(const FireParticles& particles, int frame, AtomicFile& file);
+// Fire, then smoke.
+void write_ply(const FireParticles& fire, const SmokeParticles& smoke, int frame, const std::filesystem::path& file);
+void write_ply(const FireParticles& fire, const SmokeParticles& smoke, int frame, AtomicFile& file);
 
 }  // namespace dragonfire::core

@@ -54,6 +54,7 @@ std::string format_stats_line(const FrameStats& stats, const StatsLineExtras& ex
     line["segments"] = stats.segments;
     line["control_points"] = stats.control_points;
     line["fire_particles"] = stats.fire_particles;
+    line["smoke_particles"] = stats.smoke_particles;
     line["separations"] = stats.separations;
     line["flame_length"] = number(stats.flame_length);
     line["fire_centroid"] = vec3(stats.fire_centroid);

@@ -189,6 +189,7 @@ struct Scene {
     SeparationSettings separation;
     FireSettings fire;
     NoiseSettings noise;
+    SmokeSettings smoke;
     std::vector<EmitterSettings> emitters;
     std::vector<WindSettings> wind;
     RenderSettings render;

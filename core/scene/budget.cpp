@@ -1,5 +1,6 @@
 // The memory budget of one frame and the memory limits it must fit (rules.h).
 #include "core/model/fire_particles.h"
+#include "core/model/smoke_particles.h"
 #include "core/scene/rules.h"
 
 #include <sys/resource.h>
@@ -55,11 +56,18 @@ constexpr std::uint64_t kArcTableBytes = kArcTableSamples * kArcTableStride * si
 // Three RGBA float images: the frame, its accumulation and the output copy.
 constexpr std::uint64_t kPixelBytes = 16 * 3;
 constexpr std::uint64_t kMaxCandidates = 0xFFFFFFFFull;  // fire particle indices are 32-bit
+// One soot puff: one element of every SmokeParticles array.
+constexpr std::uint64_t kPuffBytes = 15 * sizeof(float) + sizeof(std::uint64_t);
+static_assert(sizeof(SmokeParticles) == 16 * sizeof(std::vector<float>), "count every SmokeParticles array above");
+// With smoke on, one more float per pixel: the optical depth.
+constexpr std::uint64_t kSmokePixelBytes = sizeof(float);
 
 // Everything in the estimate except the particles_per_segment term.
 struct FrameBudget {
     std::uint64_t candidates_per_particle = 0;  // candidates per frame for each particles_per_segment
-    std::uint64_t bytes_without_fire = 0;
+    std::uint64_t bytes_without_fire = 0;       // smoke included
+    std::uint64_t smoke_puffs = 0;              // most soot puffs alive at once
+    std::uint64_t smoke_bytes = 0;
 };
 
 float lowest(const AnimatedFloat& v)
@@ -96,8 +104,21 @@ FrameBudget frame_budget(const Scene& scene)
     const std::uint64_t per_spline = saturating_add(saturating_mul(points, kPointBytes), kArcTableBytes);
     const std::uint64_t pixels = saturating_mul(static_cast<std::uint64_t>(std::max(scene.render.width, 0)),
                                                 static_cast<std::uint64_t>(std::max(scene.render.height, 0)));
-    return {saturating_mul(splines, segments),
-            saturating_add(saturating_mul(splines, per_spline), saturating_mul(pixels, kPixelBytes))};
+    FrameBudget budget{saturating_mul(splines, segments),
+                       saturating_add(saturating_mul(splines, per_spline), saturating_mul(pixels, kPixelBytes))};
+    const SmokeSettings& smoke = scene.smoke;
+    if (smoke.enabled) {
+        // Every source (attached flame or plume) emits rate/s, and a puff lives
+        // at most 1.25 lifetimes; one frame's births more, rounded up.
+        const double per_source =
+            std::ceil(double(highest(smoke.rate)) * (1.25 * double(highest(smoke.lifetime)) + 1.0 / scene.fps)) + 1.0;
+        const std::uint64_t per = per_source < 0x1p62 ? static_cast<std::uint64_t>(per_source) : (1ull << 62);
+        budget.smoke_puffs = saturating_mul(splines, per);
+        budget.smoke_bytes = saturating_add(saturating_mul(budget.smoke_puffs, kPuffBytes),
+                                            saturating_mul(pixels, kSmokePixelBytes));
+        budget.bytes_without_fire = saturating_add(budget.bytes_without_fire, budget.smoke_bytes);
+    }
+    return budget;
 }
 
 std::string gib(std::uint64_t bytes)
@@ -273,6 +294,13 @@ void check_budget(Checker& c, const Scene& scene)
     const std::string limit_text = "the limit of " + gib(limit) + " (" + memory.reason + ")";
 
     const bool over_memory = known && needed > limit;
+    if (over_memory && budget.smoke_bytes > limit - std::min(limit, budget.bytes_without_fire - budget.smoke_bytes)) {
+        c.report("smoke.rate", format_float(highest(scene.smoke.rate)) + " puffs per second gives up to " +
+                                   std::to_string(budget.smoke_puffs) + " soot puffs alive, about " +
+                                   gib(budget.smoke_bytes) + " per frame, more than " + limit_text +
+                                   " (expected a smaller smoke.rate or smoke.lifetime)");
+        return;
+    }
     if (over_memory && budget.bytes_without_fire > limit) {
         c.report("", "the scene needs about " + gib(budget.bytes_without_fire) +
                          " per frame even without fire particles, more than " + limit_text +

@@ -597,6 +597,7 @@ const Field* scene_fields()
             .about("", "", "flame separation and flicker"),
         object<&Scene::fire>("fire", table_of("fire")).about("", "", "fire particles"),
         object<&Scene::noise>("noise", noise_table()).about("", "", "LF02's procedural noise"),
+        object<&Scene::smoke>("smoke", smoke_table()).about("", "", "soot puffs leaving the flame"),
         objects<&Scene::emitters>("emitters", table_of("emitters[i]"), 1, 1000, "emitter objects")
             .about("", "", "flame sources")
             .is_required(),
@@ -605,7 +606,7 @@ const Field* scene_fields()
     };
     return fields;
 }
-constexpr std::size_t kSceneFieldCount = 12;
+constexpr std::size_t kSceneFieldCount = 13;
 
 const Table& table_of(std::string_view name)
 {

@@ -3,13 +3,14 @@
 #include "core/model/arc_table.h"
 #include "core/model/calibration.h"
 #include "core/render/camera.h"
+#include "core/render/smoke_composite.h"
 #include "core/model/catmull_rom.h"
 #include "core/model/jitter.h"
-#include "core/model/separation.h"
 #include "core/model/profile.h"
+#include "core/model/separation.h"
 #include "core/model/wind.h"
-#include "kernels/df_rng.h"
 #include "kernels/df_noise.h"
+#include "kernels/df_rng.h"
 
 #include <glm/geometric.hpp>
 
@@ -56,8 +57,8 @@ Simulation::Simulation(const Scene& scene, Backend& backend) : scene_(scene), ba
         for (int j = 0; j < scene_.emitters[e].splines; ++j) {
             Spline s;
             s.id = next_spline_id_++;
-            s.emitter = static_cast<int>(e);
             s.particle_family = s.id;
+            s.emitter = static_cast<int>(e);
             splines_.push_back(std::move(s));
             emitter_slot_.push_back(j);
         }
@@ -98,6 +99,12 @@ void Simulation::step()
 
     generate_fire(t);  // records "tables" and "fire"
 
+    if (scene_.smoke.enabled) {  // off: nothing of it runs
+        phase = Clock::now();
+        smoke_.step(scene_, frames_done_, splines_, attached_count_);
+        stats_.timings_ms.emplace_back("smoke", ms_since(phase));
+    }
+
     ++frames_done_;
     collect_stats(time());
     stats_.transfer_bytes = backend_.take_transfer_bytes();
@@ -108,6 +115,10 @@ void Simulation::render(Image& image)
     const auto start = Clock::now();
     const df_render_params params = make_render_params(scene_, time());
     backend_.splat(fire_, params, image);
+    if (scene_.smoke.enabled) {  // soot absorbs over the fire, on the host for every backend
+        accumulate_smoke_depth(smoke_.particles(), params, smoke_depth_);
+        composite_smoke(smoke_depth_, scene_.smoke.color, image);
+    }
     stats_.timings_ms.emplace_back("render", ms_since(start));
     stats_.transfer_bytes += backend_.take_transfer_bytes();
 }
@@ -191,17 +202,6 @@ void Simulation::integrate(double t)
         params.diffusion_weight = 0.0f;
     }
 
-
-    // Scatter back, measuring each attached spline's mean control-point speed
-    // |Vc| for the separation test.
-    const float inv_dt = static_cast<float>(1.0 / frame_dt());
-    i = 0;
-    for (std::size_t si = 0; si < splines_.size(); ++si) {
-        Spline& s = splines_[si];
-        double speed_sum = 0.0;
-        int speed_count = 0;
-        for (SplinePoint& p : s.points) {
-            glm::vec3 moved(px_[i], py_[i], pz_[i]);
     PointArrays view;
     view.x = px_.data();
     view.y = py_.data();
@@ -215,6 +215,17 @@ void Simulation::integrate(double t)
     view.point_id = ppoint_.data();
     view.count = n;
     backend_.integrate(view, params, winds_);
+
+    // Scatter back, measuring each attached spline's mean control-point speed
+    // |Vc| for the separation test.
+    const float inv_dt = static_cast<float>(1.0 / frame_dt());
+    i = 0;
+    for (std::size_t si = 0; si < splines_.size(); ++si) {
+        Spline& s = splines_[si];
+        double speed_sum = 0.0;
+        int speed_count = 0;
+        for (SplinePoint& p : s.points) {
+            glm::vec3 moved(px_[i], py_[i], pz_[i]);
             if (spacing_jitter) moved += frame_jitter(scene_.seed, s.id, p.id, params.step, jitter_rms_[i]);
             if (!p.end_point || s.points.size() <= 2) {
                 speed_sum += glm::length(moved - p.position) * inv_dt;
@@ -338,6 +349,7 @@ void Simulation::separate_and_retire(double t)
             ++separations_this_frame_;
             if (plume.points.size() < 2) continue;
             plume.id = next_spline_id_++;
+            plume.particle_family = s.particle_family;
             plume.plume_time_left = static_cast<float>(lifetime_scale * draw.lifetime * draw.lifetime * draw.lifetime);
             splines_.push_back(std::move(plume));
         }
@@ -349,7 +361,6 @@ void Simulation::separate_and_retire(double t)
     for (Spline& s : splines_) {
         auto dead = std::find_if(s.points.begin(), s.points.end(), [&](const SplinePoint& p) { return p.age > max_age; });
         s.points.erase(dead, s.points.end());
-            plume.particle_family = s.particle_family;
         if (!s.points.empty()) s.points.back().end_point = true;
     }
     // Plumes expire after A i^3 seconds, or when too few points are left.
@@ -439,17 +450,6 @@ const df_fire_spline* find_previous(const std::vector<df_fire_spline>& records, 
     return nullptr;
 }
 
-// Coherent particles of one spline: particle k is born at the base at
-// k / rate s, so at time `now` the ones alive are those whose gas age
-// start + aging (now - k / rate) lies in the table's [lo, hi).
-void set_coherent_range(df_fire_spline& fs, double now, double rate, float lo, float hi)
-{
-    if (rate <= 0.0 || !(hi > lo)) return;
-    const double tau_lo = (double(lo) - fs.start_age) / fs.aging, tau_hi = (double(hi) - fs.start_age) / fs.aging;
-    const double k_first = std::floor(rate * (now - tau_hi)) + 1.0;
-    const double k_last = std::floor(rate * (now - tau_lo));
-    if (k_last < k_first) return;
-    const double count = std::min(k_last - k_first + 1.0, double(std::numeric_limits<df_u32>::max()));
 // Level 2 (docs/model.md "Noise levels"): the record's turbulence lattice at
 // time `now`, appended to its data, for coherent particles to read. Its
 // spacing is l_min / 2, widened where a long or wide flame would need more
@@ -508,6 +508,17 @@ void clip_to_family(df_fire_spline& fs, const std::vector<df_fire_spline>& recor
     }
 }
 
+// Coherent particles of one spline: particle k is born at the base at
+// k / rate s, so at time `now` the ones alive are those whose gas age
+// start + aging (now - k / rate) lies in the table's [lo, hi).
+void set_coherent_range(df_fire_spline& fs, double now, double rate, float lo, float hi)
+{
+    if (rate <= 0.0 || !(hi > lo)) return;
+    const double tau_lo = (double(lo) - fs.start_age) / fs.aging, tau_hi = (double(hi) - fs.start_age) / fs.aging;
+    const double k_first = std::floor(rate * (now - tau_hi)) + 1.0;
+    const double k_last = std::floor(rate * (now - tau_lo));
+    if (k_last < k_first) return;
+    const double count = std::min(k_last - k_first + 1.0, double(std::numeric_limits<df_u32>::max()));
     fs.candidates = static_cast<df_u32>(count);
     // Ids wrap modulo 2^32 (unique while a spline holds fewer particles).
     fs.first = static_cast<df_u32>(static_cast<std::int64_t>(k_first));
@@ -557,6 +568,8 @@ std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spl
         fs.radius = scene.emitters[s.emitter].radius.at(t) * radius_scale;
         fs.growth = spread_rate * length;
         fs.prev_growth = fs.growth;
+        fs.length = length;
+        fs.prev_length = length;
         fs.start_age = scene.dynamics.start_age.at(t);
         fs.aging = scene.dynamics.aging.at(t);
         fs.dt = static_cast<float>(1.0 / scene.fps);
@@ -572,29 +585,16 @@ std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spl
         if (prev) {
             fs.prev_table_offset = prev->table_offset;
             fs.prev_map_offset = prev->map_offset;
-        fs.length = length;
-        fs.prev_length = length;
             fs.prev_frame_offset = prev->frame_offset;
             fs.prev_age_lo = prev->age_lo;
             fs.prev_age_scale = prev->age_scale;
             fs.prev_growth = prev->growth;
+            fs.prev_length = prev->length;
         }
         if (coherent) {
             fs.key = df_key(scene.seed, DF_STREAM_FIRE, DF_FIRE_COHERENT_STEP, s.particle_family);
             const float hi = fs.age_scale > 0.0f ? fs.age_lo + float(DF_AGE_MAP_SIZE - 1) / fs.age_scale : fs.age_lo;
             set_coherent_range(fs, now, rate, fs.age_lo, hi);
-        } else {
-            fs.key = df_key(scene.seed, DF_STREAM_FIRE, step, s.id);
-            fs.candidates = static_cast<df_u32>(scene.fire.particles_per_segment) * static_cast<df_u32>(segments);
-        }
-        records.push_back(fs);
-    }
-            fs.prev_length = prev->length;
-    return first;
-}
-
-void drop_fire_records(std::vector<df_fire_spline>& records, std::vector<float>& data, std::size_t count)
-{
             clip_to_family(fs, records, first);
             append_turbulence_lattice(scene, now, s.particle_family, fs, data);
             if (prev && (prev->flags & DF_FIRE_TURBULENCE) && (fs.flags & DF_FIRE_TURBULENCE)) {
@@ -603,6 +603,17 @@ void drop_fire_records(std::vector<df_fire_spline>& records, std::vector<float>&
                 fs.prev_turb_angles = prev->turb_angles;
                 fs.prev_turb_spacing = prev->turb_spacing;
             }
+        } else {
+            fs.key = df_key(scene.seed, DF_STREAM_FIRE, step, s.id);
+            fs.candidates = static_cast<df_u32>(scene.fire.particles_per_segment) * static_cast<df_u32>(segments);
+        }
+        records.push_back(fs);
+    }
+    return first;
+}
+
+void drop_fire_records(std::vector<df_fire_spline>& records, std::vector<float>& data, std::size_t count)
+{
     count = std::min(count, records.size());
     if (count == 0) return;
     // Records' data lie in record order; a record with a lattice holds more
@@ -615,28 +626,28 @@ void drop_fire_records(std::vector<df_fire_spline>& records, std::vector<float>&
         r.table_offset -= shift;
         r.map_offset -= shift;
         r.frame_offset -= shift;
+        r.turb_offset = (r.flags & DF_FIRE_TURBULENCE) ? r.turb_offset - shift : 0u;
         // The previous frame's offsets of these records pointed at what was
         // just dropped; they are never read again, so point them at themselves.
         r.prev_table_offset = r.table_offset;
         r.prev_map_offset = r.map_offset;
         r.prev_frame_offset = r.frame_offset;
+        r.prev_turb_offset = r.turb_offset;
+        r.prev_turb_heights = r.turb_heights;
+        r.prev_turb_angles = r.turb_angles;
+        r.prev_turb_spacing = r.turb_spacing;
+        r.prev_length = r.length;
     }
 }
 
 // Step 5: arc tables and age maps in the core, particles on the backend. The
 // previous frame's records stay in fire_splines_/tables_ (before this frame's)
 // for velocities; older ones are dropped.
-        r.turb_offset = (r.flags & DF_FIRE_TURBULENCE) ? r.turb_offset - shift : 0u;
 void Simulation::generate_fire(double)
 {
     auto phase = Clock::now();
     const df_u32 previous = static_cast<df_u32>(frames_done_) - 1u;
     std::size_t stale = 0;
-        r.prev_turb_offset = r.turb_offset;
-        r.prev_turb_heights = r.turb_heights;
-        r.prev_turb_angles = r.turb_angles;
-        r.prev_turb_spacing = r.turb_spacing;
-        r.prev_length = r.length;
     while (stale < fire_splines_.size() && fire_splines_[stale].step != previous) ++stale;
     drop_fire_records(fire_splines_, tables_, stale);
     lengths_.assign(splines_.size(), 0.0f);
@@ -659,6 +670,7 @@ void Simulation::collect_stats(double t)
     st.frame = frames_done_ - 1;
     st.time = t;
     st.separations = separations_this_frame_;
+    st.smoke_particles = smoke_.particles().count();
     for (std::size_t si = 0; si < splines_.size(); ++si) {
         const Spline& s = splines_[si];
         if (s.points.empty()) continue;

@@ -9,6 +9,7 @@
 #include "core/render/image.h"
 #include "core/model/scene.h"
 #include "core/model/spline.h"
+#include "core/sim/smoke.h"
 
 #include <glm/vec3.hpp>
 
@@ -27,6 +28,7 @@ struct FrameStats {
     int segments = 0;
     int control_points = 0;
     std::size_t fire_particles = 0;
+    std::size_t smoke_particles = 0;  // soot puffs alive (0 with smoke off)
     int separations = 0;       // breakaways during this frame
     double flame_length = 0.0; // longest attached spline's arc length, m
     glm::vec3 fire_centroid{0.0f};
@@ -50,6 +52,7 @@ public:
     double time() const;
     const Scene& scene() const { return scene_; }
     const FireParticles& fire() const { return fire_; }
+    const SmokeParticles& smoke() const { return smoke_.particles(); }
     const FrameStats& stats() const { return stats_; }
     const std::vector<Spline>& splines() const { return splines_; }
 
@@ -82,13 +85,15 @@ private:
 
     // Flat buffers reused every frame (no per-step allocation once warm).
     std::vector<float> px_, py_, pz_, pt_, pa_, pvx_, pvy_, pvz_;
+    std::vector<float> jitter_rms_;  // spacing-scaled jitter per point, this frame
     std::vector<std::uint32_t> pspline_, ppoint_;
     std::vector<df_wind> winds_;
     std::vector<float> tables_;
-    std::vector<float> jitter_rms_;  // spacing-scaled jitter per point, this frame
     std::vector<float> profiles_;
     std::vector<df_fire_spline> fire_splines_;
     FireParticles fire_;
+    SmokeSystem smoke_;              // idle unless scene.smoke.enabled
+    std::vector<float> smoke_depth_;  // per pixel, reused by render()
     FrameStats stats_;
 };
 

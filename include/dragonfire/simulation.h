@@ -41,6 +41,21 @@ struct FireView {
     std::size_t size() const { return x.size(); }
 };
 
+// Soot puffs of the current frame (docs/model.md "Smoke"), struct of arrays
+// (all the same size); empty unless the scene sets smoke.enabled.
+struct SmokeView {
+    View<float> x, y, z;      // m, puff centre
+    View<float> vx, vy, vz;   // m/s: its motion over the frame just simulated
+    View<float> temperature;  // K: the ambient temperature at its birth
+    View<float> age;          // s since it left the flame
+    View<float> size;         // m, current diameter
+    View<float> density;      // current optical depth through its centre
+    // Unique and kept from frame to frame; the top bit is set, so it never
+    // equals a fire particle's id.
+    View<std::uint64_t> id;
+    std::size_t count() const { return x.size(); }  // puffs (`size` is their diameters)
+};
+
 // One point of the skeleton (thesis 4.3): a spline's end point or control point.
 struct SkeletonPoint {
     Vec3 position{};         // m
@@ -68,6 +83,7 @@ struct FrameStats {
     int segments = 0;
     int control_points = 0;
     std::size_t fire_particles = 0;
+    std::size_t smoke_particles = 0;  // soot puffs alive
     int separations = 0;
     double flame_length = 0.0;
     Vec3 fire_centroid{};
@@ -107,6 +123,7 @@ public:
     std::string backend() const;
 
     FireView fire() const;
+    SmokeView smoke() const;
     // A copy of the current skeleton (small: a few kB per frame).
     std::vector<SkeletonSpline> skeleton() const;
     FrameStats stats() const;

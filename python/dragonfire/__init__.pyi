@@ -52,6 +52,19 @@ class FireParticles(TypedDict):
     vz: npt.NDArray[np.float32]
     id: npt.NDArray[np.uint64]
 
+class SmokeParticles(TypedDict):
+    x: npt.NDArray[np.float32]
+    y: npt.NDArray[np.float32]
+    z: npt.NDArray[np.float32]
+    vx: npt.NDArray[np.float32]
+    vy: npt.NDArray[np.float32]
+    vz: npt.NDArray[np.float32]
+    temperature: npt.NDArray[np.float32]
+    age: npt.NDArray[np.float32]
+    size: npt.NDArray[np.float32]
+    density: npt.NDArray[np.float32]
+    id: npt.NDArray[np.uint64]
+
 class Spline(TypedDict):
     id: int
     emitter: int
@@ -71,6 +84,7 @@ class Stats(TypedDict):
     segments: int
     control_points: int
     fire_particles: int
+    smoke_particles: int
     separations: int
     flame_length: float
     fire_centroid: tuple[float, float, float]
@@ -97,6 +111,7 @@ class Simulation:
     @property
     def height(self) -> int: ...
     def fire_particles(self) -> FireParticles: ...
+    def smoke_particles(self) -> SmokeParticles: ...
     def splines(self) -> list[Spline]: ...
     def stats(self) -> Stats: ...
     def render(self) -> npt.NDArray[np.float32]: ...

@@ -93,6 +93,24 @@ def test_step_frame_time_and_stats(small_scene):
     assert np.all(low <= np.array(stats["fire_centroid"])) and np.all(np.array(stats["fire_centroid"]) <= high)
 
 
+def test_smoke_particles_are_float32_copies_and_counted(small_scene):
+    sim = dragonfire.Simulation(dragonfire.Scene.from_dict(small_scene), backend="serial")
+    for _ in range(6):
+        sim.step()
+    puffs = sim.smoke_particles()
+    assert sorted(puffs) == ["age", "density", "id", "size", "temperature", "vx", "vy", "vz", "x", "y", "z"]
+    assert sim.stats()["smoke_particles"] == len(puffs["x"]) > 0, "the shipped campfire has smoke on"
+    for name, array in puffs.items():
+        assert array.dtype == (np.uint64 if name == "id" else np.float32), name
+        assert array.ndim == 1 and len(array) == len(puffs["x"])
+    assert np.all(puffs["id"] >> np.uint64(63) == 1), "the top bit tells puffs from fire particles"
+    assert np.all(puffs["size"] > 0) and np.all(puffs["density"] >= 0)
+    small_scene["smoke"]["enabled"] = False
+    off = dragonfire.Simulation(dragonfire.Scene.from_dict(small_scene), backend="serial")
+    off.step()
+    assert len(off.smoke_particles()["x"]) == 0 and off.stats()["smoke_particles"] == 0
+
+
 def test_fire_particles_are_float32_copies(small_scene):
     sim = dragonfire.Simulation(dragonfire.Scene.from_dict(small_scene), backend="serial")
     for _ in range(3):

@@ -12,18 +12,21 @@ import pytest
 import dragonfire
 
 PLY_FIELDS = ("x", "y", "z", "temperature", "age", "vx", "vy", "vz")
+PLY_TYPES = {"float": "<f4", "uint": "<u4", "uchar": "u1"}
 
 
 def read_ply(path: pathlib.Path) -> dict[str, np.ndarray]:
-    """The CLI's binary PLY (core/io/ply_writer.cpp): 8 float32 properties, then uint32 spline and id."""
+    """The CLI's binary PLY (core/io/ply_writer.cpp): 9 float32 properties (the 8 above, then density),
+    uint32 spline and id, uchar kind (0 fire, 1 smoke)."""
     data = path.read_bytes()
     end = data.index(b"end_header\n") + len(b"end_header\n")
     header = data[:end].decode("ascii").splitlines()
     assert "format binary_little_endian 1.0" in header
     count = int(next(line for line in header if line.startswith("element vertex")).split()[2])
     properties = [tuple(line.split()[1:3]) for line in header if line.startswith("property ")]
-    assert properties == [("float", name) for name in PLY_FIELDS] + [("uint", "spline"), ("uint", "id")]
-    dtype = np.dtype([(name, "<f4" if kind == "float" else "<u4") for kind, name in properties])
+    assert properties == ([("float", name) for name in PLY_FIELDS + ("density",)] +
+                          [("uint", "spline"), ("uint", "id"), ("uchar", "kind")])
+    dtype = np.dtype([(name, PLY_TYPES[kind]) for kind, name in properties])
     table = np.frombuffer(data, dtype=dtype, offset=end, count=count)
     out = {name: table[name] for _, name in properties}
     out["id"] = (table["spline"].astype(np.uint64) << np.uint64(32)) | table["id"].astype(np.uint64)
@@ -38,20 +41,29 @@ def write_scene(tmp_path: pathlib.Path, scene: dict) -> pathlib.Path:
 
 def test_particles_equal_the_cli_ply(cli, tmp_path, small_scene):
     small_scene["seed"] = 3
+    small_scene["smoke"]["enabled"] = True  # the campfire ships with it on; the test needs it
     scene_file = write_scene(tmp_path, small_scene)
     out = tmp_path / "cli"
     subprocess.run([str(cli), "simulate", str(scene_file), "-o", str(out), "--particles", "--backend", "serial",
                     "--quiet"], check=True)
     sim = dragonfire.Simulation(dragonfire.Scene.from_file(str(scene_file)), backend="serial")
-    compared = 0
+    compared = compared_smoke = 0
     for frame in range(1, small_scene["frames"] + 1):
         sim.step()
         ply = read_ply(out / "particles" / f"particles.{frame:04d}.ply")
+        fire, smoke = ply["kind"] == 0, ply["kind"] == 1
+        assert np.all(fire | smoke)
         mine = sim.fire_particles()
         for name in PLY_FIELDS + ("id",):
-            assert np.array_equal(mine[name], ply[name]), f"frame {frame}: {name} differs from the CLI's PLY"
+            assert np.array_equal(mine[name], ply[name][fire]), f"frame {frame}: {name} differs from the CLI's PLY"
+        assert np.all(ply["density"][fire] == 0), "fire carries no soot"
+        puffs = sim.smoke_particles()
+        for name in PLY_FIELDS + ("density", "id"):
+            assert np.array_equal(puffs[name], ply[name][smoke]), f"frame {frame}: smoke {name} differs from the PLY"
         compared += len(mine["x"])
+        compared_smoke += len(puffs["x"])
     assert compared > 0
+    assert compared_smoke > 0
 
 
 def test_a_bad_scene_raises_the_lines_dragonfire_validate_prints(cli, tmp_path, small_scene):
