@@ -22,13 +22,11 @@
  * wind loop has a fixed trip count and unrolls: PoCL leaves a kernel with a
  * loop in it scalar. The buoyancy form, integrator and whether the flow noise
  * is on are build-time constants too, so the unused paths fold away. Wind fields sit in __constant memory; params is passed
- * by value. The global size is padded to a multiple of the work-group size,
- * so the index is guarded. */
-__kernel void df_integrate_points(__global float* x, __global float* y, __global float* z,
-                                  __global float* temperature, __global float* age,
-                                  __global const float* vx, __global const float* vy,
-                                  __global const float* vz, __global const uint* spline_id,
-                                  __global const uint* point_id, const df_integrate_params params,
+ * by value. The points come packed, `count` values per array: `floats` holds
+ * x y z temperature age (updated in place) then vx vy vz, `ids` the spline
+ * ids then the point ids. The global size is padded to a multiple of the
+ * work-group size, so the index is guarded. */
+__kernel void df_integrate_points(__global float* floats, __global const uint* ids, const df_integrate_params params,
                                   __constant df_wind* winds, const uint count, const uint substep)
 {
     const uint i = get_global_id(0);
@@ -38,9 +36,15 @@ __kernel void df_integrate_points(__global float* x, __global float* y, __global
         p.buoyancy_form = DF_BUOYANCY_FORM;
         p.integrator = DF_INTEGRATOR;
         if (!DF_FLOW_NOISE) p.flow_amplitude = 0.0f;
+        __global float* x = floats;
+        __global float* y = floats + count;
+        __global float* z = floats + 2u * count;
+        __global float* temperature = floats + 3u * count;
+        __global float* age = floats + 4u * count;
+        __global const float* v = floats + 5u * count;
         float px = x[i], py = y[i], pz = z[i], t = temperature[i], a = age[i];
-        const df_u32 key = df_key(p.seed, DF_STREAM_DIFFUSION, spline_id[i], point_id[i]);
-        df_integrate_substep(&px, &py, &pz, &t, &a, vx[i], vy[i], vz[i], key, substep, &p, winds);
+        const df_u32 key = df_key(p.seed, DF_STREAM_DIFFUSION, ids[i], ids[count + i]);
+        df_integrate_substep(&px, &py, &pz, &t, &a, v[i], v[count + i], v[2u * count + i], key, substep, &p, winds);
         x[i] = px;
         y[i] = py;
         z[i] = pz;

@@ -19,6 +19,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_math.cpp
   test_noise.cpp
   test_opencl.cpp
+  test_opencl_paths.cpp
   test_output_safety.cpp
   test_outputs.cpp
   test_profile_image.cpp

@@ -3,6 +3,7 @@
 set(DRAGONFIRE_OPENCL_KERNELS
   integrate.cl
   fire.cl
+  fire_loops.cl
   splat.cl
   scan.cl
 )

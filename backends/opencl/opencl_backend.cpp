@@ -28,6 +28,64 @@ struct DeviceArray {
 // Splat tiling (see splat.cl): tile edge in pixels, particles per binning block.
 constexpr std::size_t kSplatTile = 32;
 constexpr std::size_t kSplatBlock = 4096;
+// Work-items per work-group of fire_loops.cl's kernels (each work-item loops
+// over a group of candidates).
+constexpr std::size_t kFireLoopGroup = 1;
+
+// Host arrays wrapped as buffers (CL_MEM_USE_HOST_PTR) on devices that share
+// host memory: kernels read and write them in place, nothing is copied (PoCL
+// keeps the host pointer as the buffer's storage, aligned or not). The views
+// live for one operation; the destructor drains the queue, so no command still
+// uses host memory once they are gone, even when an error cut the operation short.
+class HostViews {
+public:
+    static constexpr int kMax = 9;
+    HostViews(cl_context context, cl_command_queue queue) : context_(context), queue_(queue) {}
+    HostViews(const HostViews&) = delete;
+    HostViews& operator=(const HostViews&) = delete;
+    ~HostViews()
+    {
+        if (count_ > 0 && !drained_) clFinish(queue_);
+    }
+
+    cl_mem add(void* host, std::size_t bytes, cl_mem_flags access)
+    {
+        if (count_ == kMax) throw BackendError("OpenCL: more than 9 host views in one operation (internal error)");
+        bytes = std::max<std::size_t>(bytes, 4);
+        cl_int err = CL_SUCCESS;
+        cl_mem mem = clCreateBuffer(context_, access | CL_MEM_USE_HOST_PTR, bytes, host, &err);
+        cl_check(err, "clCreateBuffer (CL_MEM_USE_HOST_PTR)");
+        views_[count_].reset(mem);
+        bytes_[count_++] = bytes;
+        return mem;
+    }
+    // Makes the kernels' writes visible to the host: each view mapped for
+    // reading (which brings the host memory up to date) and unmapped, all
+    // queued behind the kernels, then one wait for the lot.
+    void synchronize()
+    {
+        void* mapped[kMax] = {};
+        for (int i = 0; i < count_; ++i) {
+            cl_int err = CL_SUCCESS;
+            mapped[i] = clEnqueueMapBuffer(queue_, views_[i].get(), CL_FALSE, CL_MAP_READ, 0, bytes_[i], 0, nullptr,
+                                           nullptr, &err);
+            cl_check(err, "clEnqueueMapBuffer (host view)");
+        }
+        for (int i = 0; i < count_; ++i)
+            cl_check(clEnqueueUnmapMemObject(queue_, views_[i].get(), mapped[i], 0, nullptr, nullptr),
+                     "clEnqueueUnmapMemObject (host view)");
+        cl_check(clFinish(queue_), "clFinish (host views)");
+        drained_ = true;
+    }
+
+private:
+    cl_context context_;
+    cl_command_queue queue_;
+    ClMem views_[kMax];
+    std::size_t bytes_[kMax] = {};
+    int count_ = 0;
+    bool drained_ = false;
+};
 
 // The device compiler's log on one line ("a | b"), cut after kBuildLogBytes:
 // the first diagnostics are the ones that matter, and an error stays one line.
@@ -82,6 +140,10 @@ public:
     }
     void set_splat_by_tiles(bool tiles) override { splat_tiles_ = tiles; }
     bool splat_by_tiles() const override { return splat_tiles_; }
+    void set_fire_by_loops(bool loops) override { fire_loops_ = loops; }
+    bool fire_by_loops() const override { return fire_loops_; }
+    void set_host_views(bool views) override { host_views_ = views && device_.unified_memory; }
+    bool host_views() const override { return host_views_; }
 
 private:
     ClProgram build(const std::string& file, const std::string& source, const std::string& defines) const;
@@ -99,13 +161,22 @@ private:
     // offset[i] = count[0] + ... + count[i - 1] for i <= n, on the device.
     void exclusive_scan(DeviceArray& count, DeviceArray& offset, std::size_t n);
     void zero(DeviceArray& array, std::size_t bytes);
-    void splat_with_atomics(std::size_t n, std::size_t pixels, const df_render_params& params);
-    void splat_with_tiles(std::size_t n, const df_render_params& params);
+    void place_fire_by_items(std::size_t groups, std::size_t slots);
+    void write_fire_by_items(cl_uint accepted, std::size_t slots, const cl_mem* columns);
+    void place_fire_by_loops(std::size_t groups);
+    void write_fire_by_loops(std::size_t groups, const cl_mem* columns);
+    void splat_with_atomics(const cl_mem* particles, std::size_t n, const df_render_params& params);
+    void splat_with_tiles(const cl_mem* particles, std::size_t n, const df_render_params& params);
 
     template <typename T>
     void arg(const ClKernel& k, cl_uint index, const T& value)
     {
         cl_check(clSetKernelArg(k.get(), index, sizeof(T), &value), "clSetKernelArg");
+    }
+    // Arguments first ... first + 4: this call's fire inputs (fire_in_).
+    void fire_input_args(const ClKernel& k, cl_uint first)
+    {
+        for (cl_uint i = 0; i < 5; ++i) arg(k, first + i, fire_in_[i]);
     }
     void arg(const ClKernel& k, cl_uint index, DeviceArray& array)
     {
@@ -130,6 +201,13 @@ private:
     const IntegrateProgram& integrate_program(int wind_count, int buoyancy_form = DF_BUOYANCY_THESIS,
                                               int integrator = DF_INTEGRATOR_EULER, bool flow_noise = false);
     std::map<IntegrateVariant, IntegrateProgram> integrate_programs_;
+    // One fire_loops.cl program per fire form (spline flags), built on first use.
+    struct FireLoopProgram {
+        ClProgram program;
+        ClKernel place, write;
+    };
+    const FireLoopProgram& fire_loop_program(df_u32 form);
+    std::map<df_u32, FireLoopProgram> fire_loop_programs_;
     ClProgram fire_program_, splat_program_, scan_program_;
     ClKernel scan_;
     ClKernel fire_places_, fire_ranks_, fire_scatter_, fire_particles_;
@@ -141,13 +219,22 @@ private:
     std::size_t tile_group_ = 4;
     // Splat by tiles with plain adds (CPU devices) or by global atomics (GPUs); see splat.cl.
     bool splat_tiles_ = true;
+    // Fire by loops per candidate group (CPU devices) or by work-item per candidate (GPUs).
+    bool fire_loops_ = true;
+    // Kernels use the host's arrays in place (devices that share host memory).
+    bool host_views_ = false;
 
     // Points: positions, temperature and age in and out; velocities and ids in.
-    DeviceArray point_[5];
-    DeviceArray point_velocity_[3];
-    DeviceArray point_spline_id_, point_id_;
+    // Packed: x y z temperature age vx vy vz (count floats each), then spline
+    // ids and point ids (count each); host staging copies alongside.
+    DeviceArray point_floats_, point_ids_;
+    std::vector<float> point_floats_host_;
+    std::vector<df_u32> point_ids_host_;
     DeviceArray winds_;
-    // Fire: inputs, per-candidate slots, per-group counts/offsets, output.
+    // Fire: inputs, per-candidate slots, per-group counts/offsets, output;
+    // fire_in_ are this call's inputs (host views or the copies), in
+    // fire_splines_ ... fire_profiles_ order.
+    cl_mem fire_in_[5] = {};
     DeviceArray fire_splines_, fire_group_spline_, fire_group_first_, fire_tables_, fire_profiles_;
     // Per slot a flag and a rank; per output particle its slot, then x y z
     // temperature age vx vy vz and the 64-bit id.
@@ -181,6 +268,8 @@ OpenCLBackendImpl::OpenCLBackendImpl(const BackendOptions& options)
     clGetDeviceInfo(device_.device, CL_DEVICE_MAX_WORK_GROUP_SIZE, sizeof max_group, &max_group, nullptr);
     fire_group_ = group_size_for(max_group);
     splat_tiles_ = !(device_.type & CL_DEVICE_TYPE_GPU);
+    fire_loops_ = !(device_.type & CL_DEVICE_TYPE_GPU);
+    host_views_ = device_.unified_memory;
 
     integrate_program(0);  // fail early if the kernels do not build here
     fire_program_ = build_embedded("fire.cl", "-DDF_FIRE_GROUP=" + std::to_string(fire_group_));
@@ -192,6 +281,7 @@ OpenCLBackendImpl::OpenCLBackendImpl(const BackendOptions& options)
     fire_ranks_ = kernel(fire_program_, "df_fire_group_ranks");
     fire_scatter_ = kernel(fire_program_, "df_fire_scatter");
     fire_particles_ = kernel(fire_program_, "df_fire_particles");
+    if (fire_loops_) fire_loop_program(DF_FIRE_COHERENT | DF_FIRE_VELOCITY);  // the default form
     splat_particles_ = kernel(splat_program_, "df_splat_particles");
     splat_finish_ = kernel(splat_program_, "df_splat_finish_pixels");
     splat_tile_ranges_ = kernel(splat_program_, "df_splat_tile_ranges");
@@ -342,9 +432,7 @@ std::uint64_t OpenCLBackendImpl::buffer_bytes() const
 {
     std::uint64_t total = 0;
     auto add = [&total](const DeviceArray& a) { total += a.capacity; };
-    for (const DeviceArray& a : point_) add(a);
-    for (const DeviceArray& a : point_velocity_) add(a);
-    for (const DeviceArray* a : {&point_spline_id_, &point_id_, &winds_, &fire_splines_, &fire_group_spline_,
+    for (const DeviceArray* a : {&point_floats_, &point_ids_, &winds_, &fire_splines_, &fire_group_spline_,
                                  &fire_group_first_, &fire_tables_, &fire_profiles_, &fire_accepted_, &fire_rank_,
                                  &fire_group_count_, &fire_index_,
                                  &fire_offset_, &splat_sums_, &splat_rgba_, &splat_range_, &splat_tile_count_buffer_,
@@ -393,37 +481,45 @@ void OpenCLBackendImpl::integrate(const PointArrays& p, const df_integrate_param
     const std::size_t bytes = p.count * sizeof(float);
     float* state[5] = {p.x, p.y, p.z, p.temperature, p.age};
     const float* velocity[3] = {p.vx, p.vy, p.vz};
-    for (int i = 0; i < 5; ++i) upload(point_[i], state[i], bytes);
-    for (int i = 0; i < 3; ++i) upload(point_velocity_[i], velocity[i], bytes);
-    upload(point_spline_id_, p.spline_id, bytes);
-    upload(point_id_, p.point_id, bytes);
+    // Packed: the eight float arrays back to back, the two id arrays back to
+    // back, so the call is two copies in and one out rather than ten and five
+    // (each command is a round of PoCL's scheduler; a step has few points).
+    point_floats_host_.resize(8 * p.count);
+    point_ids_host_.resize(2 * p.count);
+    for (int i = 0; i < 5; ++i) std::memcpy(point_floats_host_.data() + i * p.count, state[i], bytes);
+    for (int i = 0; i < 3; ++i) std::memcpy(point_floats_host_.data() + (5 + i) * p.count, velocity[i], bytes);
+    std::memcpy(point_ids_host_.data(), p.spline_id, bytes);
+    std::memcpy(point_ids_host_.data() + p.count, p.point_id, bytes);
+    upload(point_floats_, point_floats_host_.data(), 8 * bytes);
+    upload(point_ids_, point_ids_host_.data(), 2 * bytes);
     upload(winds_, winds.data(), wind_bytes);
 
     const IntegrateProgram& program = integrate_program(params.wind_count, params.buoyancy_form, params.integrator,
                                                         params.flow_amplitude > 0.0f);
     const ClKernel& k = program.kernel;
-    for (cl_uint i = 0; i < 5; ++i) arg(k, i, point_[i]);
-    for (cl_uint i = 0; i < 3; ++i) arg(k, 5 + i, point_velocity_[i]);
-    arg(k, 8, point_spline_id_);
-    arg(k, 9, point_id_);
-    arg(k, 10, params);
-    arg(k, 11, winds_);
-    arg(k, 12, static_cast<cl_uint>(p.count));
+    arg(k, 0, point_floats_);
+    arg(k, 1, point_ids_);
+    arg(k, 2, params);
+    arg(k, 3, winds_);
+    arg(k, 4, static_cast<cl_uint>(p.count));
     // One launch per substep: each reads what the previous one wrote on the device.
     for (int s = 0; s < params.substeps; ++s) {
-        arg(k, 13, static_cast<cl_uint>(s));
+        arg(k, 5, static_cast<cl_uint>(s));
         launch(k, p.count, program.group, "clEnqueueNDRangeKernel df_integrate_points");
     }
-    void* const hosts[5] = {state[0], state[1], state[2], state[3], state[4]};
-    download_all(point_, hosts, 5, bytes);
+    // The five state arrays lead the pack: one read, then unpacked.
+    void* const pack[1] = {point_floats_host_.data()};
+    download_all(&point_floats_, pack, 1, 5 * bytes);
+    for (int i = 0; i < 5; ++i) std::memcpy(state[i], point_floats_host_.data() + i * p.count, bytes);
 }
 
 // Fire particles ----------------------------------------------------------------
 
 void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles& out)
 {
-    // One work-group per fire_group_ candidates of one spline: a table that
-    // maps groups to (spline, first candidate), padded per spline.
+    // One work-group (or, by loops, one work-item) per fire_group_ candidates
+    // of one spline: a table that maps groups to (spline, first candidate),
+    // padded per spline.
     group_spline_host_.clear();
     group_first_host_.clear();
     for (std::size_t s = 0; s < request.splines.size(); ++s) {
@@ -441,27 +537,78 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
     const std::size_t slots = groups * fire_group_;
     if (slots > 0xffffffffu) throw BackendError("OpenCL generate_fire: more than 2^32 candidates");
 
-    upload(fire_splines_, request.splines.data(), request.splines.size_bytes());
-    upload(fire_group_spline_, group_spline_host_.data(), groups * sizeof(df_u32));
-    upload(fire_group_first_, group_first_host_.data(), groups * sizeof(df_u32));
-    upload(fire_tables_, request.tables.data(), request.tables.size_bytes());
-    upload(fire_profiles_, request.profiles.data(), request.profiles.size_bytes());
+    // The inputs in place (shared memory; read only, no kernel writes them) or copied in.
+    HostViews inputs(context_.get(), queue_.get());
+    const std::pair<const void*, std::size_t> in[5] = {{request.splines.data(), request.splines.size_bytes()},
+                                                       {group_spline_host_.data(), groups * sizeof(df_u32)},
+                                                       {group_first_host_.data(), groups * sizeof(df_u32)},
+                                                       {request.tables.data(), request.tables.size_bytes()},
+                                                       {request.profiles.data(), request.profiles.size_bytes()}};
+    DeviceArray* copies[5] = {&fire_splines_, &fire_group_spline_, &fire_group_first_, &fire_tables_, &fire_profiles_};
+    for (int i = 0; i < 5; ++i) {
+        if (host_views_ && in[i].second > 0) {
+            fire_in_[i] = inputs.add(const_cast<void*>(in[i].first), in[i].second, CL_MEM_READ_ONLY);
+        } else {
+            upload(*copies[i], in[i].first, in[i].second);
+            fire_in_[i] = copies[i]->mem.get();
+        }
+    }
     reserve(fire_accepted_, slots * sizeof(cl_uchar));
-    reserve(fire_rank_, slots * sizeof(cl_ushort));
     reserve(fire_group_count_, groups * sizeof(cl_uint));
     reserve(fire_offset_, (groups + 1) * sizeof(cl_uint));
-    // The forms (flags) present: each launch handles one, as a uniform argument.
+    // The forms (flags) present: each launch handles one.
     fire_forms_.clear();
     for (const df_fire_spline& sp : request.splines)
         if (std::find(fire_forms_.begin(), fire_forms_.end(), sp.flags) == fire_forms_.end())
             fire_forms_.push_back(sp.flags);
 
+    if (fire_loops_)
+        place_fire_by_loops(groups);
+    else
+        place_fire_by_items(groups, slots);
+    exclusive_scan(fire_group_count_, fire_offset_, groups);
+
+    cl_uint accepted = 0;
+    transfer_bytes_ += sizeof accepted;
+    cl_check(clEnqueueReadBuffer(queue_.get(), fire_offset_.mem.get(), CL_TRUE, groups * sizeof(cl_uint),
+                                 sizeof accepted, &accepted, 0, nullptr, nullptr),
+             "clEnqueueReadBuffer (fire particle count)");
+    out.resize(accepted);
+    if (accepted == 0) return;
+
+    // The nine output columns: the host's own arrays, wrapped (shared memory),
+    // or device buffers read back afterwards.
+    void* const hosts[9] = {out.x.data(),  out.y.data(),  out.z.data(),  out.temperature.data(), out.age.data(),
+                            out.vx.data(), out.vy.data(), out.vz.data(), out.id.data()};
+    const std::size_t float_bytes = accepted * sizeof(float);
+    const std::size_t id_bytes = accepted * sizeof(cl_ulong);
+    HostViews views(context_.get(), queue_.get());
+    cl_mem columns[9];
+    for (int i = 0; i < 9; ++i) {
+        const std::size_t bytes = i < 8 ? float_bytes : id_bytes;
+        DeviceArray& array = i < 8 ? fire_out_[i] : fire_out_id_;
+        columns[i] = host_views_ ? views.add(hosts[i], bytes, CL_MEM_WRITE_ONLY)
+                                 : reserve(array, bytes);
+    }
+    if (fire_loops_)
+        write_fire_by_loops(groups, columns);
+    else
+        write_fire_by_items(accepted, slots, columns);
+
+    if (host_views_) {
+        views.synchronize();
+    } else {
+        download_all(fire_out_, hosts, 8, float_bytes);
+        download_all(&fire_out_id_, hosts + 8, 1, id_bytes);
+    }
+}
+
+// Work-item per candidate (GPUs): places, then per group ranks and counts.
+void OpenCLBackendImpl::place_fire_by_items(std::size_t groups, std::size_t slots)
+{
+    reserve(fire_rank_, slots * sizeof(cl_ushort));
     const ClKernel& c = fire_places_;
-    arg(c, 0, fire_splines_);
-    arg(c, 1, fire_group_spline_);
-    arg(c, 2, fire_group_first_);
-    arg(c, 3, fire_tables_);
-    arg(c, 4, fire_profiles_);
+    fire_input_args(c, 0);
     arg(c, 5, fire_accepted_);
     for (const df_u32 form : fire_forms_) {
         arg(c, 6, static_cast<cl_uint>(form));
@@ -474,20 +621,12 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
     arg(r, 2, fire_group_count_);
     arg(r, 3, static_cast<cl_uint>(groups));
     launch(r, groups, ranks_group_, "clEnqueueNDRangeKernel df_fire_group_ranks");
+}
 
-    exclusive_scan(fire_group_count_, fire_offset_, groups);
-
-    cl_uint accepted = 0;
-    transfer_bytes_ += sizeof accepted;
-    cl_check(clEnqueueReadBuffer(queue_.get(), fire_offset_.mem.get(), CL_TRUE, groups * sizeof(cl_uint),
-                                 sizeof accepted, &accepted, 0, nullptr, nullptr),
-             "clEnqueueReadBuffer (fire particle count)");
-    out.resize(accepted);
-    if (accepted == 0) return;
+// Work-item per output particle (GPUs): each accepted slot's place, then the particles.
+void OpenCLBackendImpl::write_fire_by_items(cl_uint accepted, std::size_t slots, const cl_mem* columns)
+{
     reserve(fire_index_, accepted * sizeof(cl_uint));
-    for (DeviceArray& a : fire_out_) reserve(a, accepted * sizeof(float));
-    reserve(fire_out_id_, accepted * sizeof(cl_ulong));
-
     const ClKernel& m = fire_scatter_;
     arg(m, 0, fire_rank_);
     arg(m, 1, fire_offset_);
@@ -497,23 +636,53 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
     const ClKernel& p = fire_particles_;
     arg(p, 0, fire_index_);
     arg(p, 1, accepted);
-    arg(p, 2, fire_splines_);
-    arg(p, 3, fire_group_spline_);
-    arg(p, 4, fire_group_first_);
-    arg(p, 5, fire_tables_);
-    arg(p, 6, fire_profiles_);
-    for (cl_uint i = 0; i < 8; ++i) arg(p, 8 + i, fire_out_[i]);
-    arg(p, 16, fire_out_id_);
+    fire_input_args(p, 2);
+    for (cl_uint i = 0; i < 9; ++i) arg(p, 8 + i, columns[i]);
     for (const df_u32 form : fire_forms_) {
         arg(p, 7, static_cast<cl_uint>(form));
         launch(p, accepted, fire_group_, "clEnqueueNDRangeKernel df_fire_particles");
     }
+}
 
-    void* const columns[8] = {out.x.data(),  out.y.data(),  out.z.data(),  out.temperature.data(),
-                              out.age.data(), out.vx.data(), out.vy.data(), out.vz.data()};
-    download_all(fire_out_, columns, 8, accepted * sizeof(float));
-    void* const ids[1] = {out.id.data()};
-    download_all(&fire_out_id_, ids, 1, accepted * sizeof(cl_ulong));
+// Work-item per candidate group, a loop inside (CPU devices): flags and counts.
+void OpenCLBackendImpl::place_fire_by_loops(std::size_t groups)
+{
+    for (const df_u32 form : fire_forms_) {
+        const FireLoopProgram& program = fire_loop_program(form);
+        const ClKernel& k = program.place;
+        fire_input_args(k, 0);
+        arg(k, 5, fire_accepted_);
+        arg(k, 6, fire_group_count_);
+        arg(k, 7, static_cast<cl_uint>(groups));
+        launch(k, groups, kFireLoopGroup, "clEnqueueNDRangeKernel df_fire_place_groups");
+    }
+}
+
+// ... then each group's accepted candidates mapped into output[offset + rank].
+void OpenCLBackendImpl::write_fire_by_loops(std::size_t groups, const cl_mem* columns)
+{
+    for (const df_u32 form : fire_forms_) {
+        const FireLoopProgram& program = fire_loop_program(form);
+        const ClKernel& k = program.write;
+        fire_input_args(k, 0);
+        arg(k, 5, fire_accepted_);
+        arg(k, 6, fire_offset_);
+        arg(k, 7, static_cast<cl_uint>(groups));
+        for (cl_uint i = 0; i < 9; ++i) arg(k, 8 + i, columns[i]);
+        launch(k, groups, kFireLoopGroup, "clEnqueueNDRangeKernel df_fire_write_groups");
+    }
+}
+
+const OpenCLBackendImpl::FireLoopProgram& OpenCLBackendImpl::fire_loop_program(df_u32 form)
+{
+    auto it = fire_loop_programs_.find(form);
+    if (it != fire_loop_programs_.end()) return it->second;
+    FireLoopProgram p;
+    p.program = build_embedded("fire_loops.cl", "-DDF_FIRE_GROUP=" + std::to_string(fire_group_) +
+                                                    " -DDF_FIRE_FORM=" + std::to_string(form) + "u");
+    p.place = kernel(p.program, "df_fire_place_groups");
+    p.write = kernel(p.program, "df_fire_write_groups");
+    return fire_loop_programs_.emplace(form, std::move(p)).first->second;
 }
 
 // Splat ---------------------------------------------------------------------
@@ -531,13 +700,26 @@ void OpenCLBackendImpl::splat(const FireParticles& particles, const df_render_pa
 
     const std::vector<float>* columns[5] = {&particles.x, &particles.y, &particles.z, &particles.temperature,
                                             &particles.age};
-    for (int i = 0; i < 5; ++i) upload(splat_particle_[i], columns[i]->data(), n * sizeof(float));
+    // The particle columns in place (shared memory) or copied in; released
+    // after the image's blocking read, when no kernel uses them any more.
+    HostViews views(context_.get(), queue_.get());
+    cl_mem inputs[5];
+    for (int i = 0; i < 5; ++i) {
+        const std::size_t bytes = n * sizeof(float);
+        if (host_views_ && n > 0) {
+            // Read only: no kernel writes the particles.
+            inputs[i] = views.add(const_cast<float*>(columns[i]->data()), bytes, CL_MEM_READ_ONLY);
+        } else {
+            upload(splat_particle_[i], columns[i]->data(), bytes);
+            inputs[i] = splat_particle_[i].mem.get();
+        }
+    }
     zero(splat_sums_, pixels * 4 * sizeof(cl_uint));
     if (n > 0) {
         if (splat_tiles_)
-            splat_with_tiles(n, params);
+            splat_with_tiles(inputs, n, params);
         else
-            splat_with_atomics(n, pixels, params);
+            splat_with_atomics(inputs, n, params);
     }
     reserve(splat_rgba_, pixels * 4 * sizeof(float));
     const ClKernel& f = splat_finish_;
@@ -549,17 +731,17 @@ void OpenCLBackendImpl::splat(const FireParticles& particles, const df_render_pa
     download(splat_rgba_, image.rgba.data(), pixels * 4 * sizeof(float));
 }
 
-void OpenCLBackendImpl::splat_with_atomics(std::size_t n, std::size_t, const df_render_params& params)
+void OpenCLBackendImpl::splat_with_atomics(const cl_mem* particles, std::size_t n, const df_render_params& params)
 {
     const ClKernel& k = splat_particles_;
-    for (cl_uint i = 0; i < 5; ++i) arg(k, i, splat_particle_[i]);
+    for (cl_uint i = 0; i < 5; ++i) arg(k, i, particles[i]);
     arg(k, 5, static_cast<cl_uint>(n));
     arg(k, 6, params);
     arg(k, 7, splat_sums_);
     launch(k, n, splat_group_, "clEnqueueNDRangeKernel df_splat_particles");
 }
 
-void OpenCLBackendImpl::splat_with_tiles(std::size_t n, const df_render_params& params)
+void OpenCLBackendImpl::splat_with_tiles(const cl_mem* particles, std::size_t n, const df_render_params& params)
 {
     const std::size_t tiles_x = round_up(static_cast<std::size_t>(params.camera.width), kSplatTile) / kSplatTile;
     const std::size_t tiles_y = round_up(static_cast<std::size_t>(params.camera.height), kSplatTile) / kSplatTile;
@@ -571,7 +753,7 @@ void OpenCLBackendImpl::splat_with_tiles(std::size_t n, const df_render_params& 
 
     reserve(splat_range_, n * sizeof(cl_uint2));
     const ClKernel& r = splat_tile_ranges_;
-    for (cl_uint i = 0; i < 5; ++i) arg(r, i, splat_particle_[i]);
+    for (cl_uint i = 0; i < 5; ++i) arg(r, i, particles[i]);
     arg(r, 5, static_cast<cl_uint>(n));
     arg(r, 6, params);
     arg(r, 7, splat_range_);
@@ -610,7 +792,7 @@ void OpenCLBackendImpl::splat_with_tiles(std::size_t n, const df_render_params& 
     launch(f, blocks, tile_group_, "clEnqueueNDRangeKernel df_splat_tile_fill");
 
     const ClKernel& t = splat_tiles_kernel_;
-    for (cl_uint i = 0; i < 5; ++i) arg(t, i, splat_particle_[i]);
+    for (cl_uint i = 0; i < 5; ++i) arg(t, i, particles[i]);
     arg(t, 5, params);
     arg(t, 6, splat_tile_offset_);
     arg(t, 7, static_cast<cl_uint>(blocks));

@@ -41,6 +41,16 @@ public:
     // global atomics (the default on GPUs); tests run both on any device.
     virtual void set_splat_by_tiles(bool tiles) = 0;
     virtual bool splat_by_tiles() const = 0;
+    // Fire particles by a loop per group of 256 candidates (fire_loops.cl, the
+    // default on CPU devices) or by a work-item per candidate (fire.cl, the
+    // default on GPUs); tests run both on any device.
+    virtual void set_fire_by_loops(bool loops) = 0;
+    virtual bool fire_by_loops() const = 0;
+    // Kernels read and write the host's arrays in place (CL_MEM_USE_HOST_PTR)
+    // instead of copies; on by default, and only possible, on devices that
+    // share host memory.
+    virtual void set_host_views(bool views) = 0;
+    virtual bool host_views() const = 0;
 };
 
 }  // namespace dragonfire::core
