@@ -1,6 +1,7 @@
 // The whole simulation step (no rendering, no files) of the thesis' case: one
 // emitter, one spline, ~15 segments alive, 100,000 candidates per segment;
-// coherent fire particles (the default), and the thesis' redrawn ones.
+// coherent fire particles (the default), the thesis' redrawn ones, and coherent
+// ones with both of LF02's noise levels on (issue 8: >= 100 steps/s on OpenMP).
 #include "bench/bench_common.h"
 
 #include "core/model/scene.h"
@@ -13,10 +14,16 @@ namespace dragonfire::bench {
 using namespace dragonfire::core;
 namespace {
 
-Scene thesis_scene(FireSampling sampling)
+enum class Variant { coherent, redraw, noise };
+
+Scene thesis_scene(Variant variant)
 {
     Scene s;
-    s.fire.sampling = sampling;
+    s.fire.sampling = variant == Variant::redraw ? FireSampling::redraw : FireSampling::coherent;
+    if (variant == Variant::noise) {
+        s.noise.flow.amplitude = 0.3f;        // the values docs/model.md recommends
+        s.noise.turbulence.amplitude = 0.01f;
+    }
     s.fps = 24.0;
     s.substeps = 2;
     s.fire.particles_per_segment = 100000;
@@ -44,11 +51,13 @@ Scene thesis_scene(FireSampling sampling)
 void register_step_benchmarks()
 {
     for (const NamedBackend& b : backends()) {
-        for (FireSampling sampling : {FireSampling::coherent, FireSampling::redraw}) {
-            const std::string name =
-                "step/" + b.name + (sampling == FireSampling::coherent ? "/thesis" : "/thesis_redraw");
-            benchmark::RegisterBenchmark(name.c_str(), [b, sampling](benchmark::State& state) {
-                Simulation sim(thesis_scene(sampling), *b.backend);
+        for (Variant variant : {Variant::coherent, Variant::redraw, Variant::noise}) {
+            const std::string name = "step/" + b.name +
+                                     (variant == Variant::coherent ? "/thesis"
+                                      : variant == Variant::redraw ? "/thesis_redraw"
+                                                                   : "/thesis_noise");
+            benchmark::RegisterBenchmark(name.c_str(), [b, variant](benchmark::State& state) {
+                Simulation sim(thesis_scene(variant), *b.backend);
                 for (int i = 0; i < 40; ++i) sim.step();  // grow to the steady 15 segments
                 std::int64_t particles = 0, segments = 0;
                 std::map<std::string, double> phase_ms;  // where a step's time goes

@@ -295,11 +295,13 @@ DF_INLINE void df_turbulence_lookup(DF_GLOBAL_CONST float* lattice, df_i32 heigh
     df_i32 i0 = df_clampi((df_i32)u, 0, heights - 2);
     df_i32 j0 = df_clampi((df_i32)v, 0, angles - 1);
     float a = u - (float)i0, b = v - (float)j0;
-    DF_GLOBAL_CONST float* r0 = lattice + 3 * (i0 * (angles + 1) + j0);
-    DF_GLOBAL_CONST float* r1 = r0 + 3 * (angles + 1);
+    /* Indices, not row pointers: GCC vectorizes indexed loads as gathers. */
+    df_i32 r0 = 3 * (i0 * (angles + 1) + j0);
+    df_i32 r1 = r0 + 3 * (angles + 1);
+    DF_UNROLL
     for (int c = 0; c < 3; ++c) {
-        float lo = r0[c] + b * (r0[3 + c] - r0[c]);
-        float hi = r1[c] + b * (r1[3 + c] - r1[c]);
+        float lo = lattice[r0 + c] + b * (lattice[r0 + 3 + c] - lattice[r0 + c]);
+        float hi = lattice[r1 + c] + b * (lattice[r1 + 3 + c] - lattice[r1 + c]);
         out[c] = lo + a * (hi - lo);
     }
 }
