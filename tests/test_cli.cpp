@@ -6,6 +6,7 @@
 #include "core/io/ply_writer.h"
 #include "core/io/stats_writer.h"
 
+#include "tests/run_program.h"
 #include "tests/temp_dir.h"
 #include "tests/text_files.h"
 
@@ -25,12 +26,7 @@
 #include <thread>
 #include <vector>
 
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
-
-extern char** environ;
 
 namespace {
 
@@ -43,56 +39,12 @@ using dragonfire::testing::TempDir;
 
 void write_text(const fs::path& file, const std::string& text) { std::ofstream(file, std::ios::binary) << text; }
 
-struct CliResult {
-    int status = -1;  // exit status, or 128 + signal when killed
-    std::string out;
-    std::string err;
-};
+using CliResult = dragonfire::testing::ProgramRun;
+using dragonfire::testing::run_cli;
 
-// Starts the binary with stdout and stderr redirected to files in `capture`.
 pid_t spawn_cli(const std::vector<std::string>& args, const fs::path& capture)
 {
-    std::vector<std::string> argv_text{DRAGONFIRE_CLI};
-    argv_text.insert(argv_text.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : argv_text) argv.push_back(a.data());
-    argv.push_back(nullptr);
-
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, (capture / "cli.stdout").c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, (capture / "cli.stderr").c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    pid_t pid = -1;
-    const int error = posix_spawn(&pid, DRAGONFIRE_CLI, &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    if (error != 0) return -1;
-    return pid;
-}
-
-CliResult finish_cli(pid_t pid, const fs::path& capture)
-{
-    CliResult result;
-    int wait_status = 0;
-    if (pid <= 0 || ::waitpid(pid, &wait_status, 0) != pid) return result;
-    result.status = WIFEXITED(wait_status) ? WEXITSTATUS(wait_status) : 128 + WTERMSIG(wait_status);
-    result.out = read_text(capture / "cli.stdout");
-    result.err = read_text(capture / "cli.stderr");
-    return result;
-}
-
-// Captures go to their own folder so they never appear inside an OUT folder.
-CliResult run_cli(const std::vector<std::string>& args)
-{
-    static int counter = 0;
-    const fs::path capture = fs::temp_directory_path() /
-                             ("dragonfire_cli_capture_" + std::to_string(::getpid()) + "_" + std::to_string(counter++));
-    fs::create_directories(capture);
-    CliResult result = finish_cli(spawn_cli(args, capture), capture);
-    fs::remove_all(capture);
-    return result;
+    return dragonfire::testing::spawn_program(DRAGONFIRE_CLI, args, capture);
 }
 
 std::string describe(const CliResult& r)
@@ -610,7 +562,7 @@ TEST(CliSimulate, SigintStopsAfterTheCurrentFrameLeavingOnlyCompleteFiles)
     }
     ASSERT_FALSE(stats_lines(out).empty());
     ::kill(pid, SIGINT);
-    const CliResult r = finish_cli(pid, capture);
+    const CliResult r = dragonfire::testing::finish_program(pid, capture);
     EXPECT_EQ(r.status, 130) << describe(r);
     EXPECT_NE(r.err.find("SIGINT"), std::string::npos) << describe(r);
 

@@ -5,6 +5,7 @@
 // in clear problems (exit 2 from the CLI), never a crash, a hang or exit 1.
 #include "core/scene/scene_parse.h"
 
+#include "tests/run_program.h"
 #include "tests/temp_dir.h"
 #include "tests/text_files.h"
 
@@ -25,14 +26,9 @@
 #include <thread>
 #include <vector>
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/resource.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
-
-extern char** environ;
 
 namespace dragonfire::core {
 namespace {
@@ -120,68 +116,14 @@ bool valid_utf8(std::string_view text)
 
 void write_text(const fs::path& file, const std::string& text) { std::ofstream(file, std::ios::binary) << text; }
 
-struct CliRun {
-    int status = -1;  // exit status, or 128 + signal
-    bool timed_out = false;
-    std::string out, err;
-};
+using CliRun = dragonfire::testing::ProgramRun;
+using dragonfire::testing::run_cli;
+using dragonfire::testing::run_program;
 
 std::string describe(const CliRun& r)
 {
     return "exit " + std::to_string(r.status) + (r.timed_out ? " (timed out)" : "") + "\n--- stdout:\n" +
            r.out.substr(0, 2000) + "--- stderr:\n" + r.err.substr(0, 2000);
-}
-
-// Runs `program` with `args`, stdout and stderr captured, killed after `limit`.
-CliRun run_program(const std::string& program, const std::vector<std::string>& args,
-                std::chrono::seconds limit = std::chrono::seconds(120))
-{
-    // Its own folder: a TempDir is named after the test and would clear the test's own.
-    static int runs = 0;
-    const fs::path capture = fs::temp_directory_path() / ("dragonfire_hostile_capture_" + std::to_string(::getpid()) +
-                                                          "_" + std::to_string(runs++));
-    fs::create_directories(capture);
-    std::vector<std::string> text{program};
-    text.insert(text.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : text) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, (capture / "out").c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, (capture / "err").c_str(), O_WRONLY | O_CREAT | O_TRUNC,
-                                     0644);
-    pid_t pid = -1;
-    const int error = posix_spawn(&pid, program.c_str(), &actions, nullptr, argv.data(), environ);
-    posix_spawn_file_actions_destroy(&actions);
-    CliRun run;
-    if (error != 0) {
-        fs::remove_all(capture);
-        return run;
-    }
-    const Clock::time_point start = Clock::now();
-    int wait_status = 0;
-    while (::waitpid(pid, &wait_status, WNOHANG) == 0) {
-        if (Clock::now() - start > limit) {
-            run.timed_out = true;
-            ::kill(pid, SIGKILL);
-            ::waitpid(pid, &wait_status, 0);
-            break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    run.status = WIFEXITED(wait_status) ? WEXITSTATUS(wait_status) : 128 + WTERMSIG(wait_status);
-    run.out = read_text(capture / "out");
-    run.err = read_text(capture / "err");
-    fs::remove_all(capture);
-    return run;
-}
-
-CliRun run_cli(const std::vector<std::string>& args, std::chrono::seconds limit = std::chrono::seconds(120))
-{
-    return run_program(DRAGONFIRE_CLI, args, limit);
 }
 
 std::string nested_comment(std::size_t depth)

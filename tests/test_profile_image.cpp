@@ -11,6 +11,7 @@
 #include "core/sim/simulation.h"
 #include "dragonfire/scene.h"
 
+#include "tests/run_program.h"
 #include "tests/temp_dir.h"
 
 #include <gtest/gtest.h>
@@ -23,13 +24,8 @@
 #include <string>
 #include <vector>
 
-#include <fcntl.h>
-#include <spawn.h>
 #include <sys/stat.h>
-#include <sys/wait.h>
 #include <unistd.h>
-
-extern char** environ;
 
 namespace dragonfire::core {
 namespace {
@@ -323,55 +319,26 @@ TEST(ProfileImageLoading, PublicApiFromFileAndFromJson)
     }
 }
 
-struct CliRun {
-    int status = -1;
-    std::string err;
-};
-
-CliRun run_cli(const std::vector<std::string>& args, const fs::path& capture)
-{
-    std::vector<std::string> text{DRAGONFIRE_CLI};
-    text.insert(text.end(), args.begin(), args.end());
-    std::vector<char*> argv;
-    for (std::string& a : text) argv.push_back(a.data());
-    argv.push_back(nullptr);
-    posix_spawn_file_actions_t actions;
-    posix_spawn_file_actions_init(&actions);
-    posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
-    posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, (capture / "stderr").c_str(),
-                                     O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    pid_t pid = -1;
-    CliRun run;
-    if (posix_spawn(&pid, DRAGONFIRE_CLI, &actions, nullptr, argv.data(), environ) == 0) {
-        int status = 0;
-        if (::waitpid(pid, &status, 0) == pid && WIFEXITED(status)) run.status = WEXITSTATUS(status);
-    }
-    posix_spawn_file_actions_destroy(&actions);
-    std::ifstream in(capture / "stderr");
-    run.err.assign(std::istreambuf_iterator<char>(in), {});
-    return run;
-}
+using dragonfire::testing::run_cli;
 
 TEST(ProfileImageLoading, CliSimulatesWithAnImageAndRefusesABadOne)
 {
     TempDir dir;
-    fs::create_directory(dir / "capture");
     write_image(dir / "flame.png", triangle(16), 33, 16, 1);
     const fs::path scene = image_scene(dir, "flame.png");
-    const CliRun ok = run_cli({"simulate", scene.string(), "-o", (dir / "out").string(), "--backend", "serial"},
-                           dir / "capture");
+    const auto ok = run_cli({"simulate", scene.string(), "-o", (dir / "out").string(), "--backend", "serial"});
     EXPECT_EQ(ok.status, 0) << ok.err;
     EXPECT_TRUE(fs::exists(dir / "out" / "frames" / "frame.0001.png"));
 
     write_image(dir / "black.png", std::vector<float>(64, 0.0f), 8, 8, 1);
     for (const char* image : {"missing.png", "black.png", "scene.json"}) {
         const fs::path bad = image_scene(dir, image);
-        const CliRun refused = run_cli({"simulate", bad.string(), "-o", (dir / "refused").string()}, dir / "capture");
+        const auto refused = run_cli({"simulate", bad.string(), "-o", (dir / "refused").string()});
         EXPECT_EQ(refused.status, 2) << image;
         EXPECT_NE(refused.err.find("emitters[0].profile_image: "), std::string::npos) << refused.err;
         EXPECT_NE(refused.err.find("(expected "), std::string::npos) << refused.err;
         EXPECT_FALSE(fs::exists(dir / "refused")) << image;  // nothing written
-        const CliRun validate = run_cli({"validate", bad.string()}, dir / "capture");
+        const auto validate = run_cli({"validate", bad.string()});
         EXPECT_EQ(validate.status, 2) << image;
         EXPECT_EQ(validate.err.rfind("emitters[0].profile_image: ", 0), 0u) << validate.err;
     }
