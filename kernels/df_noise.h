@@ -266,6 +266,8 @@ DF_INLINE void df_turbulence(const df_turbulence_params* p, df_u32 key, float ra
  * wrapping. Nodes are half the smallest eddy apart, so bilinear lookups keep
  * the spectrum up to about the smallest eddy. */
 DF_INLINE float df_turbulence_spacing(const df_turbulence_params* p) { return 0.5f * p->scale_min; }
+/* Most nodes of one lattice: a longer or wider flame gets a wider spacing. */
+#define DF_TURB_MAX_NODES 65536
 DF_INLINE df_i32 df_turbulence_heights(float length, float spacing) { return (df_i32)(length / spacing) + 2; }
 DF_INLINE df_i32 df_turbulence_angles(float radius, float spacing)
 {

@@ -9,6 +9,7 @@
 #include "core/scene/scene_schema.h"
 #include "core/model/fire_particles.h"
 #include "core/sim/backend.h"
+#include "kernels/df_noise.h"
 #include "kernels/df_types.h"
 #include "json_schema_subset.h"
 #include "text_files.h"
@@ -31,6 +32,7 @@ using json_schema_subset::Json;
 // The budget counts what the simulation lays out (core/scene may not include these headers).
 static_assert(scene_detail::kArcTableSamples == DF_TABLE_SIZE);
 static_assert(scene_detail::kArcTableStride == DF_TABLE_STRIDE);
+static_assert(scene_detail::kMaxTurbulenceLatticeNodes == DF_TURB_MAX_NODES);
 static_assert(sizeof(PointArrays) ==
               (scene_detail::kPointFloatArrays + scene_detail::kPointIdArrays) * sizeof(float*) + sizeof(std::size_t));
 static_assert(std::is_same_v<decltype(PointArrays::vz), const float*> &&

@@ -101,7 +101,10 @@ FrameBudget frame_budget(const Scene& scene)
 
     const std::uint64_t points =
         saturating_add(saturating_mul(segments, static_cast<std::uint64_t>(std::max(scene.spline.control_points, 0)) + 1), 1);
-    const std::uint64_t per_spline = saturating_add(saturating_mul(points, kPointBytes), kArcTableBytes);
+    std::uint64_t per_spline = saturating_add(saturating_mul(points, kPointBytes), kArcTableBytes);
+    // Level 2: a lattice per spline for this frame and the previous one.
+    if (highest(scene.noise.turbulence.amplitude) > 0.0f)
+        per_spline = saturating_add(per_spline, 2 * kMaxTurbulenceLatticeNodes * 3 * sizeof(float));
     const std::uint64_t pixels = saturating_mul(static_cast<std::uint64_t>(std::max(scene.render.width, 0)),
                                                 static_cast<std::uint64_t>(std::max(scene.render.height, 0)));
     FrameBudget budget{saturating_mul(splines, segments),

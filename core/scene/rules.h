@@ -24,5 +24,7 @@ inline constexpr std::size_t kPointFloatArrays = 8;
 inline constexpr std::size_t kPointIdArrays = 2;
 inline constexpr std::size_t kArcTableSamples = 256;
 inline constexpr std::size_t kArcTableStride = 12;
+// Nodes of one spline's level-2 turbulence lattice, at most (append_fire_frame).
+inline constexpr std::size_t kMaxTurbulenceLatticeNodes = std::size_t(1) << 16;
 
 }  // namespace dragonfire::core::scene_detail

@@ -453,8 +453,9 @@ const df_fire_spline* find_previous(const std::vector<df_fire_spline>& records, 
 // Level 2 (docs/model.md "Noise levels"): the record's turbulence lattice at
 // time `now`, appended to its data, for coherent particles to read. Its
 // spacing is l_min / 2, widened where a long or wide flame would need more
-// than kMaxLatticeNodes nodes (the smallest eddies then blur a little).
-constexpr long kMaxLatticeNodes = 1L << 16;
+// than kMaxLatticeNodes nodes (the smallest eddies then blur a little); the
+// memory budget counts that many per spline and frame kept.
+constexpr long kMaxLatticeNodes = DF_TURB_MAX_NODES;
 
 void append_turbulence_lattice(const Scene& scene, double now, std::uint32_t family, df_fire_spline& fs,
                                std::vector<float>& data)
