@@ -3,6 +3,7 @@
 add_library(dragonfire_cli_commands STATIC
   devices_command.cpp
   diagnostics.cpp
+  frame_range.cpp
   interrupt.cpp
   progress.cpp
   scene_loading.cpp

@@ -2,6 +2,8 @@
 // (cli/exit_status.h). Argument parsing lives in main.cpp.
 #pragma once
 
+#include "cli/frame_range.h"
+
 #include <cstdint>
 #include <filesystem>
 #include <optional>
@@ -13,6 +15,7 @@ struct SimulateOptions {
     std::filesystem::path scene;
     std::filesystem::path output;
     std::optional<int> frames;           // overrides scene.frames
+    std::optional<FrameRange> frame_range;  // frames written; the scene runs to its last
     std::optional<std::uint32_t> seed;   // overrides scene.seed
     std::string backend = "auto";
     std::string device;                  // OpenCL device: index or name substring

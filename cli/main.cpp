@@ -56,8 +56,9 @@ std::string suggestion_for(std::string_view typed, const std::vector<std::string
 // them: CLI11's own conversion takes 0024 as octal and 0x10 as hex.
 struct SimulateArguments {
     SimulateOptions options;
-    std::string frames, seed, threads = "0";
+    std::string frames, frame_range, seed, threads = "0";
     CLI::Option* frames_option = nullptr;
+    CLI::Option* frame_range_option = nullptr;
     CLI::Option* seed_option = nullptr;
 };
 
@@ -82,6 +83,11 @@ void add_simulate(CLI::App& app, SimulateArguments& args)
     args.frames_option =
         simulate->add_option("--frames", args.frames, "Frames to simulate, decimal (overrides the scene's frames)")
             ->type_name("N");
+    args.frame_range_option =
+        simulate->add_option("--frame-range", args.frame_range,
+                             "Frames to write: A-B[xSTEP] from 1, e.g. 10-40x2 (frames before A are simulated, not written)")
+            ->type_name("A-B[xS]");
+    args.frame_range_option->excludes(args.frames_option);
     simulate->add_option("--backend", options.backend,
                          "serial, openmp, opencl, or auto: the fastest compiled-in backend that starts")
         ->capture_default_str()
@@ -135,6 +141,10 @@ SimulateOptions checked(SimulateArguments& args)
     if (args.frames_option->count() > 0)
         options.frames = static_cast<int>(
             parse_decimal("--frames", args.frames, 1, std::numeric_limits<int>::max(), "an integer >= 1"));
+    if (args.frame_range_option->count() > 0) {
+        options.frame_range = parse_frame_range(args.frame_range);
+        options.frames = options.frame_range->last;  // the scene runs to the range's end
+    }
     if (args.seed_option->count() > 0)
         options.seed = static_cast<std::uint32_t>(parse_decimal(
             "--seed", args.seed, 0, std::numeric_limits<std::uint32_t>::max(), "an integer from 0 to 4294967295"));

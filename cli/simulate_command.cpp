@@ -117,6 +117,8 @@ int run_simulate(const SimulateOptions& options)
     }
 
     // 3. The frame loop.
+    // A frame range runs the scene from frame 1 and writes only its frames.
+    const FrameRange range = options.frame_range.value_or(FrameRange{1, total, 1});
     ProgressLine progress(!options.quiet && stderr_is_terminal(), total);
     Image image;
     int written = 0;
@@ -125,8 +127,12 @@ int run_simulate(const SimulateOptions& options)
             StatsLineExtras extras;
             extras.backend = backend_name;
             simulation.step();
+            if (!range.contains(frame)) {
+                progress.update(frame, simulation.stats().fire_particles);
+                continue;
+            }
             const FrameStats& stats = writer.write(simulation, image, frame, extras);
-            written = frame;
+            ++written;
             if (options.verbose) progress.print_above(verbose_frame_line(frame, total, backend_name, stats, extras));
             progress.update(frame, stats.fire_particles);
         } catch (const std::bad_alloc&) {
@@ -146,8 +152,9 @@ int run_simulate(const SimulateOptions& options)
 
     // A signal during the last frame still counts: the run was stopped.
     if (const int signal_number = InterruptWatch::received(); signal_number != 0) {
-        print_note(std::string("stopped by ") + signal_name(signal_number) + " after frame " + std::to_string(written) +
-                   " of " + std::to_string(total) + "; " + holds(layout, written));
+        print_note(std::string("stopped by ") + signal_name(signal_number) + " after frame " +
+                   std::to_string(simulation.frames_done()) + " of " + std::to_string(total) + "; " +
+                   holds(layout, written));
         return exit_signal_base + signal_number;
     }
     if (!options.quiet) {

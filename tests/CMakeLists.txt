@@ -14,6 +14,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_docs_examples.cpp
   test_dynamics.cpp
   test_fire.cpp
+  test_frame_range.cpp
   test_hostile_scene.cpp
   test_jet.cpp
   test_jitter.cpp
