@@ -13,6 +13,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_coherent_particles.cpp
   test_docs_examples.cpp
   test_dynamics.cpp
+  test_exr_metadata.cpp
   test_fire.cpp
   test_frame_range.cpp
   test_hostile_scene.cpp

@@ -1,7 +1,9 @@
 #include "core/io/frame_writer.h"
 
+#include "core/io/exr_metadata.h"
 #include "core/io/image_io.h"
 #include "core/io/ply_writer.h"
+#include "core/render/camera.h"
 
 #include <algorithm>
 #include <chrono>
@@ -104,7 +106,12 @@ const FrameStats& FrameWriter::write(Simulation& simulation, Image& image, int f
 
             const Clock::time_point write_start = Clock::now();
             if (kinds_.png) write_png(image, files.stage(layout_.frame_image(frame, ".png")), background_);
-            if (kinds_.exr) write_exr(image, files.stage(layout_.frame_image(frame, ".exr")));
+            if (kinds_.exr) {
+                const Scene& scene = simulation.scene();
+                const ExrMetadata metadata =
+                    exr_metadata(scene, make_camera(scene.render, simulation.time()), frame);
+                write_exr(image, files.stage(layout_.frame_image(frame, ".exr")), &metadata);
+            }
             extras.timings_ms.emplace_back("write_images", milliseconds_since(write_start));
         }
         if (kinds_.particles) {

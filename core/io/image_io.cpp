@@ -1,6 +1,7 @@
 #include "core/io/image_io.h"
 
 #include "core/io/atomic_file.h"
+#include "core/io/exr_metadata.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -231,7 +232,20 @@ void write_png(const Image& image, AtomicFile& file, const std::optional<glm::ve
     file.write(png.data(), png.size());
 }
 
-void write_exr(const Image& image, AtomicFile& file)
+// OpenImageIO's names for OpenEXR's standard attributes (worldToCamera,
+// worldToScreen, framesPerSecond), then dragonfire's own.
+void add_exr_metadata(OIIO::ImageSpec& spec, const ExrMetadata& m)
+{
+    spec.attribute("worldtocamera", OIIO::TypeMatrix, m.world_to_camera.data());
+    spec.attribute("worldtoscreen", OIIO::TypeMatrix, m.world_to_screen.data());
+    const int fps[2] = {m.fps_numerator, m.fps_denominator};
+    spec.attribute("FramesPerSecond", OIIO::TypeRational, fps);
+    spec.attribute("dragonfire:frame", m.frame);
+    spec.attribute("dragonfire:version", DRAGONFIRE_VERSION);
+    spec.attribute("dragonfire:scene_hash", m.scene_hash);
+}
+
+void write_exr(const Image& image, AtomicFile& file, const ExrMetadata* metadata)
 {
     check_image(image, file.target());
     // The tone-mapped image as is, premultiplied as compositors expect;
@@ -242,6 +256,10 @@ void write_exr(const Image& image, AtomicFile& file)
     OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
     spec.attribute("oiio:ColorSpace", "Linear");
     spec.attribute("compression", "zip");
+    // Rec. 709 primaries and D65 white: the linear RGB the splatter adds up.
+    const float chromaticities[8] = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};
+    spec.attribute("chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), chromaticities);
+    if (metadata) add_exr_metadata(spec, *metadata);
     std::vector<unsigned char> exr = encode(file.target(), "EXR", "openexr", spec, OIIO::TypeDesc::FLOAT, data.data());
     try {
         remove_exr_attribute(exr, "capDate");
@@ -257,10 +275,10 @@ void write_png(const Image& image, const std::filesystem::path& file, const std:
     write_atomically(file, [&](AtomicFile& out) { write_png(image, out, background); });
 }
 
-void write_exr(const Image& image, const std::filesystem::path& file)
+void write_exr(const Image& image, const std::filesystem::path& file, const ExrMetadata* metadata)
 {
     check_image(image, file);
-    write_atomically(file, [&](AtomicFile& out) { write_exr(image, out); });
+    write_atomically(file, [&](AtomicFile& out) { write_exr(image, out, metadata); });
 }
 
 }  // namespace dragonfire::core

@@ -14,6 +14,7 @@
 namespace dragonfire::core {
 
 class AtomicFile;
+struct ExrMetadata;
 
 // 8-bit sRGB PNG. Without a background: straight (unpremultiplied) alpha,
 // transparent where there is no fire. With one: opaque, the fire composited
@@ -21,12 +22,14 @@ class AtomicFile;
 void write_png(const Image& image, const std::filesystem::path& file,
                const std::optional<glm::vec3>& background = std::nullopt);
 // Half-float RGBA OpenEXR of the tone-mapped image (values in [0, 1], no
-// transfer curve), premultiplied alpha as compositors expect.
-void write_exr(const Image& image, const std::filesystem::path& file);
+// transfer curve), premultiplied alpha as compositors expect, Rec. 709
+// primaries. With metadata the header also holds the camera, the frame rate
+// and the frame (core/io/exr_metadata.h).
+void write_exr(const Image& image, const std::filesystem::path& file, const ExrMetadata* metadata = nullptr);
 
 // The same into a file not yet committed, so a frame can stage all its files
 // before renaming any. The target's extension must be the format's.
 void write_png(const Image& image, AtomicFile& file, const std::optional<glm::vec3>& background = std::nullopt);
-void write_exr(const Image& image, AtomicFile& file);
+void write_exr(const Image& image, AtomicFile& file, const ExrMetadata* metadata = nullptr);
 
 }  // namespace dragonfire::core
