@@ -3,6 +3,15 @@
 #define DF_RENDER_H
 #include "df_common.h"
 
+/* Nodes of the blackbody table (core/render/blackbody.h), evenly spaced in
+ * temperature from T0 to T_i; 4 floats each keep the struct, passed by value
+ * to OpenCL kernels, at 656 bytes. */
+#define DF_BLACKBODY_SIZE 32
+
+/* df_render_params::color_mode */
+#define DF_COLOR_RAMP 0
+#define DF_COLOR_BLACKBODY 1
+
 typedef struct {
     float position[3];
     float right[3];    /* camera basis, orthonormal */
@@ -34,6 +43,13 @@ typedef struct {
     float min_radius_px;       /* footprint radius clamp, px */
     float max_radius_px;
     float inv_min_radius_px;   /* 1 / min_radius_px */
+    df_i32 color_mode;         /* DF_COLOR_RAMP or DF_COLOR_BLACKBODY */
+    float pad1, pad2, pad3;
+    /* Per node k (temperature T0 + (T_i - T0) k / (DF_BLACKBODY_SIZE - 1)):
+     * linear Rec.709 divided by its largest component, then -ln(intensity)
+     * in [0, 87]. Intensity is interpolated in the log so Planck's steep
+     * fall-off stays exponential between nodes. */
+    float blackbody[DF_BLACKBODY_SIZE * 4];
 } df_render_params;
 
 #endif

@@ -107,6 +107,21 @@ DF_INLINE void df_splat_ramp(float t, float* r, float* g, float* b)
     *b = k[2] + (k[5] - k[2]) * f;
 }
 
+/* Blackbody colour of temperature fraction t in [0, 1]: the table's
+ * chromaticity interpolated linearly, its intensity exponentially. Each
+ * component lies in [0, 1]. */
+DF_INLINE void df_splat_blackbody(float t, const df_render_params* p, float* r, float* g, float* b)
+{
+    float s = t * (float)(DF_BLACKBODY_SIZE - 1);
+    df_i32 i = df_clampi((df_i32)s, 0, DF_BLACKBODY_SIZE - 2);
+    float f = s - (float)i;
+    const float* k = p->blackbody + i * 4;
+    float e = df_splat_exp_neg(k[3] + (k[7] - k[3]) * f);
+    *r = (k[0] + (k[4] - k[0]) * f) * e;
+    *g = (k[1] + (k[5] - k[1]) * f) * e;
+    *b = (k[2] + (k[6] - k[2]) * f) * e;
+}
+
 /* Projects and shades one particle. Returns 0 (and leaves *s undefined) when
  * it contributes nothing: non-finite position, nearer than the near plane,
  * off-screen, or so transparent that every increment rounds to 0. */
@@ -143,8 +158,13 @@ DF_INLINE df_i32 df_splat_prepare(float x, float y, float z, float temperature, 
     float t = df_clampf((temperature - p->ambient_temperature) * p->inv_temperature_range + p->temperature_bias,
                         0.0f, 1.0f);
     float cr, cg, cb;
-    df_splat_ramp(t, &cr, &cg, &cb);
-    float dark = p->darkening ? t : 1.0f;
+    float dark = 1.0f; /* the blackbody table holds its own (Planck) darkening */
+    if (p->color_mode == DF_COLOR_BLACKBODY) {
+        df_splat_blackbody(t, p, &cr, &cg, &cb);
+    } else {
+        df_splat_ramp(t, &cr, &cg, &cb);
+        dark = p->darkening ? t : 1.0f;
+    }
     float alpha = p->alpha_by_age ? df_clampf(1.0f - age * p->inv_max_age, 0.0f, 1.0f) : 1.0f;
     float coverage = df_clampf(alpha * amplitude, 0.0f, 1.0f);
     float a = coverage * DF_SPLAT_SCALE;

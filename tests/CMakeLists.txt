@@ -5,6 +5,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_animated.cpp
   test_arc_table.cpp
   test_backend_equivalence.cpp
+  test_blackbody.cpp
   test_breakaway.cpp
   test_calibration.cpp
   test_catmull_rom.cpp

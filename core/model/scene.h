@@ -125,6 +125,9 @@ struct CameraSettings {
     AnimatedFloat fov{40.0f};           // vertical field of view, degrees
 };
 
+// How a fire particle's temperature becomes colour (docs/rendering.md "Colour").
+enum class ColorMode { ramp, blackbody };
+
 struct RenderSettings {
     int width = 640;
     int height = 480;
@@ -134,6 +137,9 @@ struct RenderSettings {
     std::optional<glm::vec3> background;  // unset: transparent PNG; set: opaque PNG, fire over this colour
     bool darkening = true;              // sh_dark: colder particles render darker
     bool alpha_by_age = true;           // sh_alpha: older particles more transparent
+    ColorMode color = ColorMode::ramp;  // ramp: the thesis-style hue ramp; blackbody: Planck + CIE 1931
+    std::optional<float> white_temperature;  // K; set: blackbody colours adapted to this white (Bradford)
+    AnimatedFloat blackbody_exposure{0.0f};  // stops: blackbody emission of a particle at T_i is 2^stops, capped at 1
     bool png = true;
     bool exr = false;
 };

@@ -1,5 +1,7 @@
 #include "core/render/camera.h"
 
+#include "core/render/blackbody.h"
+
 #include <glm/geometric.hpp>
 #include <glm/vec3.hpp>
 
@@ -112,6 +114,13 @@ df_render_params make_render_params(const Scene& scene, double time)
     p.min_radius_px = kMinRadiusPx;
     p.max_radius_px = kMaxRadiusPx;
     p.inv_min_radius_px = 1.0f / kMinRadiusPx;
+
+    p.color_mode = scene.render.color == ColorMode::blackbody ? DF_COLOR_BLACKBODY : DF_COLOR_RAMP;
+    if (p.color_mode == DF_COLOR_BLACKBODY) {
+        const std::optional<double> white = scene.render.white_temperature;
+        fill_blackbody_table(p.ambient_temperature, p.start_temperature, white,
+                             finite_or(scene.render.blackbody_exposure.at(time), 0.0f), scene.render.darkening, &p);
+    }
     return p;
 }
 

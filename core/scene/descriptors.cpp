@@ -557,6 +557,7 @@ const Table& smoke_table()
 }
 
 using R = RenderSettings;
+constexpr std::string_view kColorModes[] = {"ramp", "blackbody"};
 const Field* render_fields()
 {
     static const Field fields[] = {
@@ -571,12 +572,24 @@ const Field* render_fields()
                            "composited over this colour (the EXR is always transparent, premultiplied)"),
         flag<&R::darkening>("darkening").about("sh_dark (5.2)", "", "colder particles render darker"),
         flag<&R::alpha_by_age>("alpha_by_age").about("sh_alpha (5.2)", "", "older particles render more transparent"),
+        choice<&R::color>("color", kColorModes, "a colour mode")
+            .about("", "",
+                   "`ramp`: fixed hues by (T − T0)/(Ti − T0), darkened by `darkening`; `blackbody`: Planck's law "
+                   "through the CIE 1931 2° observer to linear Rec.709, intensity by Planck radiance"),
+        number<&R::white_temperature>("white_temperature", closed(500.0, 40000.0, "kelvin"))
+            .about("", "K",
+                   "blackbody only: colours Bradford-adapted so a blackbody at this temperature is white; null: "
+                   "no adaptation (D65 white)"),
+        number<&R::blackbody_exposure>("blackbody_exposure", closed(-30.0, 30.0, "stops"))
+            .about("", "stops",
+                   "blackbody only: a particle at Ti emits 2^stops (capped at 1 per particle), cooler ones by "
+                   "Planck radiance relative to Ti; `exposure` then scales the accumulated sum before the tone curve"),
         flag<&R::png>("png").about("", "", "write `frames/frame.NNNN.png`"),
         flag<&R::exr>("exr").about("", "", "write `frames/frame.NNNN.exr`"),
     };
     return fields;
 }
-constexpr std::size_t kRenderFieldCount = 10;
+constexpr std::size_t kRenderFieldCount = 13;
 
 const Table& table_of(std::string_view name);
 
