@@ -683,19 +683,38 @@ void Simulation::collect_stats(double t)
     const std::size_t n = fire_.size();
     st.fire_particles = n;
     if (n == 0) return;
-    double sx = 0, sy = 0, sz = 0;
-    glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-    for (std::size_t i = 0; i < n; ++i) {
-        const glm::vec3 p(fire_.x[i], fire_.y[i], fire_.z[i]);
-        sx += p.x;
-        sy += p.y;
-        sz += p.z;
-        lo = glm::min(lo, p);
-        hi = glm::max(hi, p);
+    // Eight running sums and bounds per axis, lane k taking particles k, k + 8,
+    // ...: a fixed order (the same bits on every backend and thread count)
+    // that the compiler can vectorize, unlike one serial sum of doubles.
+    constexpr std::size_t kLanes = 8;
+    const float* coords[3] = {fire_.x.data(), fire_.y.data(), fire_.z.data()};
+    for (int axis = 0; axis < 3; ++axis) {
+        const float* v = coords[axis];
+        double sum[kLanes] = {};
+        float lo[kLanes], hi[kLanes];
+        std::fill(lo, lo + kLanes, std::numeric_limits<float>::max());
+        std::fill(hi, hi + kLanes, -std::numeric_limits<float>::max());
+        std::size_t i = 0;
+        for (; i + kLanes <= n; i += kLanes) {
+            for (std::size_t k = 0; k < kLanes; ++k) {
+                sum[k] += v[i + k];
+                lo[k] = std::min(lo[k], v[i + k]);
+                hi[k] = std::max(hi[k], v[i + k]);
+            }
+        }
+        for (std::size_t k = 0; i < n; ++i, ++k) {
+            sum[k] += v[i];
+            lo[k] = std::min(lo[k], v[i]);
+            hi[k] = std::max(hi[k], v[i]);
+        }
+        double total = 0.0;
+        for (std::size_t k = 0; k < kLanes; ++k) {
+            total += sum[k];
+            st.fire_bbox_min[axis] = k == 0 ? lo[k] : std::min(st.fire_bbox_min[axis], lo[k]);
+            st.fire_bbox_max[axis] = k == 0 ? hi[k] : std::max(st.fire_bbox_max[axis], hi[k]);
+        }
+        st.fire_centroid[axis] = float(total / double(n));
     }
-    st.fire_centroid = glm::vec3(float(sx / n), float(sy / n), float(sz / n));
-    st.fire_bbox_min = lo;
-    st.fire_bbox_max = hi;
 }
 
 }  // namespace dragonfire::core
