@@ -150,8 +150,8 @@ TEST(CoherentParticles, VelocityMatchesTheMotion)
     still.noise.turbulence.amplitude = AnimatedFloat(0.0f);
     EXPECT_LE(velocity_error_ratio(still), 0.01);
     // The shipped campfire: its spacing-scaled jitter, drawn once a frame, and
-    // its level-2 eddies' own change are what no velocity can foresee (thesis
-    // jitter: 0.134).
+    // its level-2 eddies' own change are what no velocity can foresee
+    // (measured 0.040; with the thesis' per-substep jitter 0.23).
     EXPECT_LE(velocity_error_ratio(campfire(400)), 0.10);
     Scene thesis = campfire(400);
     thesis.dynamics.jitter = JitterForm::thesis;
