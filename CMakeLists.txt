@@ -66,6 +66,27 @@ endforeach()
 set_target_properties(OpenImageIO::OpenImageIO PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_oiio_existing}")
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+# OpenVDB (volumes/fire.NNNN.vdb, core/io/vdb_writer.cpp): Debian ships only a
+# find module, beside the library's other CMake files.
+find_path(DRAGONFIRE_OPENVDB_MODULE_DIR FindOpenVDB.cmake
+  PATHS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/OpenVDB /usr/local/lib/cmake/OpenVDB /usr/lib/cmake/OpenVDB
+  NO_DEFAULT_PATH)
+if(DRAGONFIRE_OPENVDB_MODULE_DIR)
+  list(APPEND CMAKE_MODULE_PATH ${DRAGONFIRE_OPENVDB_MODULE_DIR})
+endif()
+# The module sets BUILD_SHARED_LIBS ON in our scope for its own dependencies;
+# keep the project's choice.
+set(_dragonfire_shared_libs_defined OFF)
+if(DEFINED BUILD_SHARED_LIBS)
+  set(_dragonfire_shared_libs_defined ON)
+  set(_dragonfire_shared_libs "${BUILD_SHARED_LIBS}")
+endif()
+find_package(OpenVDB REQUIRED)
+if(_dragonfire_shared_libs_defined)
+  set(BUILD_SHARED_LIBS "${_dragonfire_shared_libs}")
+else()
+  unset(BUILD_SHARED_LIBS)
+endif()
 if(DRAGONFIRE_WITH_OPENMP)
   find_package(OpenMP REQUIRED)
 endif()

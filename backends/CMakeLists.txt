@@ -1,7 +1,7 @@
 # The backends: the serial reference, OpenMP and OpenCL, and the registry that
 # names them. A backend sees only the Backend interface (core/sim/backend.h)
 # and the shared loop bodies in kernels/.
-dragonfire_layer(backend_serial SOURCES serial/serial_backend.cpp serial/splat.cpp LAYERS sim)
+dragonfire_layer(backend_serial SOURCES serial/serial_backend.cpp serial/splat.cpp serial/volume.cpp LAYERS sim)
 
 set(_registry_definitions "")
 set(_backend_layers backend_serial)

@@ -37,9 +37,11 @@ add_subdirectory(api)
 
 # What the tests, benchmarks and the CLI use: the library plus its inside.
 add_library(dragonfire_internal INTERFACE)
-# OpenImageIO too: tests read images with it, and a shared libdragonfire keeps its own private.
+# OpenImageIO and OpenVDB too: tests read images and VDB files with them, and a
+# shared libdragonfire keeps its own private.
 target_link_libraries(dragonfire_internal INTERFACE dragonfire dragonfire_internal_base
-  $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:OpenImageIO::OpenImageIO>)
+  $<BUILD_INTERFACE:nlohmann_json::nlohmann_json> $<BUILD_INTERFACE:OpenImageIO::OpenImageIO>
+  $<BUILD_INTERFACE:OpenVDB::openvdb>)
 target_compile_definitions(dragonfire_internal INTERFACE
   $<$<BOOL:${DRAGONFIRE_WITH_OPENMP}>:DRAGONFIRE_WITH_OPENMP=1>
   $<$<BOOL:${DRAGONFIRE_WITH_OPENCL}>:DRAGONFIRE_WITH_OPENCL=1>)

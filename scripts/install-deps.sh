@@ -14,6 +14,10 @@ PACKAGES=(
   # Debian 12's OpenImageIO CMake config requires its tools' binaries to exist,
   # and loads Imath's config (reached only through a virtual package otherwise)
   openimageio-tools libimath-dev
+  # OpenVDB for volumes/fire.NNNN.vdb (core/io/vdb_writer.cpp); its find module
+  # requires Boost.Iostreams, whose -dev package brings the Boost headers
+  # (boost/uuid) that OpenVDB's own headers include
+  libopenvdb-dev libboost-iostreams-dev
   # OpenCL: headers, the ICD loader, PoCL as the CPU device
   opencl-c-headers ocl-icd-opencl-dev pocl-opencl-icd
   # tests and benchmarks; pkg-config: the consumer test of dragonfire.pc

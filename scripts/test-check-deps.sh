@@ -15,9 +15,10 @@ needed=("$@")
 option() { grep -q "^$1:BOOL=ON" "$dir/CMakeCache.txt"; }
 if [ ${#needed[@]} -eq 0 ]; then
   # Each of these is used by the folder and pulled in by no other listed package.
-  # (libgtest-dev is not among them: libgmock-dev depends on it.)
-  needed=(openimageio-tools libimath-dev libopenimageio-dev libgmock-dev libglm-dev nlohmann-json3-dev
-          libcli11-dev ninja-build cmake clang)
+  # (libgtest-dev is not among them: libgmock-dev depends on it; nor is
+  # libimath-dev, which libopenvdb-dev depends on.)
+  needed=(openimageio-tools libopenimageio-dev libgmock-dev libglm-dev nlohmann-json3-dev
+          libcli11-dev ninja-build cmake clang libopenvdb-dev)
   if option DRAGONFIRE_FUZZ; then
     needed+=(libclang-rt-14-dev llvm)  # the fuzz build compiles with clang only
   else

@@ -615,7 +615,7 @@ TEST(HostileSceneCli, ValidateKeepsTheDocumentedProblemForm)
     EXPECT_EQ(lines_of(r.err),
               (std::vector<std::string>{
                   "framez: unknown key (expected one of seed, frames, fps, substeps, dynamics, spline, separation, "
-                  "fire, noise, smoke, emitters, wind, render; did you mean \"frames\"?)",
+                  "fire, noise, smoke, emitters, wind, render, volume; did you mean \"frames\"?)",
                   "emitters[0].radius: -1 is out of range (expected a number > 0 and <= 100, metres)",
                   "dragonfire: error: " + scene.string() + ": scene rejected (2 problems)"}));
     const CliRun simulate = run_cli({"simulate", scene.string(), "-o", (dir / "out").string()});

@@ -6,4 +6,5 @@ set(DRAGONFIRE_OPENCL_KERNELS
   fire_loops.cl
   splat.cl
   scan.cl
+  volume.cl
 )

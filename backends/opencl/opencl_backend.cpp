@@ -3,8 +3,10 @@
 #include "backends/opencl/cl_api.h"
 #include "backends/opencl/cl_devices.h"
 #include "backends/opencl/embedded_kernels.h"
+#include "backends/splat_accumulate.h"
 #include "kernels/df_types.h"
 #include "kernels/df_integrate.h"
+#include "kernels/df_volume.h"
 
 #include <algorithm>
 #include <cstring>
@@ -130,6 +132,8 @@ public:
                    std::span<const df_wind> winds) override;
     void generate_fire(const FireRequest& request, FireParticles& out) override;
     void splat(const FireParticles& particles, const df_render_params& params, Image& image) override;
+    void rasterize(const FireParticles& fire, const SmokeParticles& smoke, const df_volume_params& params,
+                   VolumeGrid& grid) override;
     std::uint64_t take_transfer_bytes() override { return std::exchange(transfer_bytes_, 0); }
 
     std::uint64_t buffer_allocations() const override { return allocations_; }
@@ -165,8 +169,12 @@ private:
     void write_fire_by_items(cl_uint accepted, std::size_t slots, const cl_mem* columns);
     void place_fire_by_loops(std::size_t groups);
     void write_fire_by_loops(std::size_t groups, const cl_mem* columns);
-    void splat_with_atomics(const cl_mem* particles, std::size_t n, const df_render_params& params);
-    void splat_with_tiles(const cl_mem* particles, std::size_t n, const df_render_params& params);
+    // particles: x y z temperature age, and vx vy vz with passes (render.passes).
+    void splat_with_atomics(const cl_mem* particles, std::size_t n, const df_render_params& params,
+                            const Image::Request& request);
+    void splat_with_tiles(const cl_mem* particles, std::size_t n, const df_render_params& params,
+                          const Image::Request& request);
+    void finish_splat_passes(std::size_t pixels, Image& image);
 
     template <typename T>
     void arg(const ClKernel& k, cl_uint index, const T& value)
@@ -213,6 +221,7 @@ private:
     ClKernel fire_places_, fire_ranks_, fire_scatter_, fire_particles_;
     ClKernel splat_particles_, splat_finish_;
     ClKernel splat_tile_ranges_, splat_tile_count_, splat_tile_fill_, splat_tiles_kernel_;
+    ClKernel splat_particles_passes_, splat_tiles_passes_;
     std::size_t fire_group_ = 256;
     std::size_t splat_group_ = 64;
     std::size_t ranks_group_ = 64;
@@ -240,9 +249,21 @@ private:
     // temperature age vx vy vz and the 64-bit id.
     DeviceArray fire_accepted_, fire_rank_, fire_group_count_, fire_offset_, fire_index_, fire_out_[8], fire_out_id_;
     std::vector<df_u32> group_spline_host_, group_first_host_, fire_forms_;
-    // Splat: particles in, fixed-point sums, RGBA out.
-    DeviceArray splat_particle_[5], splat_sums_, splat_rgba_;
+    // Splat: particles in (x y z temperature age vx vy vz), fixed-point sums,
+    // RGBA out; with passes the 64-bit pass sums, read back with the counts.
+    DeviceArray splat_particle_[8], splat_sums_, splat_rgba_, splat_pass_sums_;
+    std::vector<float> splat_no_velocity_;  // zeros for particles without velocities
+    std::vector<df_u32> splat_counts_host_;
+    std::vector<df_splat_u64> splat_pass_sums_host_;
     DeviceArray splat_range_, splat_tile_count_buffer_, splat_tile_offset_, splat_tile_cursor_, splat_tile_list_;
+
+    // Volumes: fire columns x y z temperature vx vy vz, smoke x y z density,
+    // the per-voxel sums and their host copy (volume.cl).
+    ClProgram volume_program_;
+    ClKernel volume_fire_, volume_soot_;
+    std::size_t volume_group_ = 64;
+    DeviceArray volume_fire_in_[7], volume_smoke_in_[4], volume_sums_;
+    std::vector<df_i64> volume_sums_host_;
 
     std::uint64_t transfer_bytes_ = 0;
     std::uint64_t allocations_ = 0;
@@ -288,6 +309,11 @@ OpenCLBackendImpl::OpenCLBackendImpl(const BackendOptions& options)
     splat_tile_count_ = kernel(splat_program_, "df_splat_tile_count");
     splat_tile_fill_ = kernel(splat_program_, "df_splat_tile_fill");
     splat_tiles_kernel_ = kernel(splat_program_, "df_splat_tiles");
+    volume_program_ = build_embedded("volume.cl", "");
+    volume_fire_ = kernel(volume_program_, "df_volume_fire");
+    volume_soot_ = kernel(volume_program_, "df_volume_soot");
+    splat_particles_passes_ = kernel(splat_program_, "df_splat_particles_passes");
+    splat_tiles_passes_ = kernel(splat_program_, "df_splat_tiles_passes");
 
     auto kernel_group = [this](const ClKernel& k) {
         std::size_t limit = 1;
@@ -297,10 +323,12 @@ OpenCLBackendImpl::OpenCLBackendImpl(const BackendOptions& options)
     // Few work-items (one per candidate group): small groups spread them over the compute units.
     ranks_group_ = std::min<std::size_t>(kernel_group(fire_ranks_), 8);
     splat_group_ = std::min({kernel_group(splat_particles_), kernel_group(splat_finish_),
-                             kernel_group(splat_tile_ranges_)});
+                             kernel_group(splat_tile_ranges_), kernel_group(splat_particles_passes_)});
     // Few work-items (one per block or tile): small groups spread them over the compute units.
+    volume_group_ = std::min(kernel_group(volume_fire_), kernel_group(volume_soot_));
     tile_group_ = std::min<std::size_t>(
-        {kernel_group(splat_tile_count_), kernel_group(splat_tile_fill_), kernel_group(splat_tiles_kernel_), 4});
+        {kernel_group(splat_tile_count_), kernel_group(splat_tile_fill_), kernel_group(splat_tiles_kernel_),
+         kernel_group(splat_tiles_passes_), 4});
     for (const ClKernel* k : {&fire_places_, &scan_, &fire_scatter_, &fire_particles_}) {
         if (kernel_group(*k) < fire_group_)
             throw BackendError("OpenCL: " + device_.name + " cannot run fire.cl's kernels with " +
@@ -436,11 +464,14 @@ std::uint64_t OpenCLBackendImpl::buffer_bytes() const
                                  &fire_group_first_, &fire_tables_, &fire_profiles_, &fire_accepted_, &fire_rank_,
                                  &fire_group_count_, &fire_index_,
                                  &fire_offset_, &splat_sums_, &splat_rgba_, &splat_range_, &splat_tile_count_buffer_,
-                                 &splat_tile_offset_, &splat_tile_cursor_, &splat_tile_list_})
+                                 &splat_tile_offset_, &splat_tile_cursor_, &splat_tile_list_, &splat_pass_sums_})
         add(*a);
     for (const DeviceArray& a : fire_out_) add(a);
     add(fire_out_id_);
     for (const DeviceArray& a : splat_particle_) add(a);
+    for (const DeviceArray& a : volume_fire_in_) add(a);
+    for (const DeviceArray& a : volume_smoke_in_) add(a);
+    add(volume_sums_);
     return total;
 }
 
@@ -685,6 +716,54 @@ const OpenCLBackendImpl::FireLoopProgram& OpenCLBackendImpl::fire_loop_program(d
     return fire_loop_programs_.emplace(form, std::move(p)).first->second;
 }
 
+// Volumes -------------------------------------------------------------------
+
+void OpenCLBackendImpl::rasterize(const FireParticles& fire, const SmokeParticles& smoke,
+                                  const df_volume_params& params, VolumeGrid& grid)
+{
+    grid.reshape(params);
+    const std::size_t voxels = grid.voxels();
+    if (voxels == 0) return;
+    if (voxels * DF_VOLUME_SUMS > 0xffffffffu) throw BackendError("OpenCL rasterize: grid too large for 32-bit indexing");
+    const std::size_t n = std::min({fire.x.size(), fire.y.size(), fire.z.size(), fire.temperature.size(),
+                                    fire.vx.size(), fire.vy.size(), fire.vz.size()});
+    const std::size_t m = std::min({smoke.x.size(), smoke.y.size(), smoke.z.size(), smoke.density.size()});
+    if (n > 0xffffffffu || m > 0xffffffffu) throw BackendError("OpenCL rasterize: too many particles for 32-bit indexing");
+
+    const std::size_t sum_bytes = voxels * DF_VOLUME_SUMS * sizeof(df_i64);
+    zero(volume_sums_, sum_bytes);
+    if (n > 0) {
+        const std::vector<float>* columns[7] = {&fire.x, &fire.y, &fire.z, &fire.temperature,
+                                                &fire.vx, &fire.vy, &fire.vz};
+        const ClKernel& k = volume_fire_;
+        for (cl_uint i = 0; i < 7; ++i) {
+            upload(volume_fire_in_[i], columns[i]->data(), n * sizeof(float));
+            arg(k, i, volume_fire_in_[i]);
+        }
+        arg(k, 7, static_cast<cl_uint>(n));
+        arg(k, 8, params);
+        arg(k, 9, volume_sums_);
+        launch(k, n, volume_group_, "clEnqueueNDRangeKernel df_volume_fire");
+    }
+    if (m > 0) {
+        const std::vector<float>* columns[4] = {&smoke.x, &smoke.y, &smoke.z, &smoke.density};
+        const ClKernel& k = volume_soot_;
+        for (cl_uint i = 0; i < 4; ++i) {
+            upload(volume_smoke_in_[i], columns[i]->data(), m * sizeof(float));
+            arg(k, i, volume_smoke_in_[i]);
+        }
+        arg(k, 4, static_cast<cl_uint>(m));
+        arg(k, 5, params);
+        arg(k, 6, volume_sums_);
+        launch(k, m, volume_group_, "clEnqueueNDRangeKernel df_volume_soot");
+    }
+    // The floats are made on the host by the same df_volume_finish as the
+    // reference (it divides in double, which OpenCL devices need not have).
+    volume_sums_host_.resize(voxels * DF_VOLUME_SUMS);
+    download(volume_sums_, volume_sums_host_.data(), sum_bytes);
+    finish_volume(volume_sums_host_.data(), params, grid, 0, voxels);
+}
+
 // Splat ---------------------------------------------------------------------
 
 void OpenCLBackendImpl::splat(const FireParticles& particles, const df_render_params& params, Image& image)
@@ -698,13 +777,21 @@ void OpenCLBackendImpl::splat(const FireParticles& particles, const df_render_pa
     const std::size_t n = std::min({particles.x.size(), particles.y.size(), particles.z.size(),
                                     particles.temperature.size(), particles.age.size()});
 
-    const std::vector<float>* columns[5] = {&particles.x, &particles.y, &particles.z, &particles.temperature,
-                                            &particles.age};
+    const Image::Request request = image.request;
+    const bool moving = velocity_column(particles.vx, n) && velocity_column(particles.vy, n) &&
+                        velocity_column(particles.vz, n);
+    if (request.passes && !moving) splat_no_velocity_.assign(n, 0.0f);
+    const std::vector<float>* still = &splat_no_velocity_;
+    const std::vector<float>* columns[8] = {&particles.x,  &particles.y,  &particles.z,
+                                            &particles.temperature, &particles.age,
+                                            moving ? &particles.vx : still, moving ? &particles.vy : still,
+                                            moving ? &particles.vz : still};
+    const int column_count = request.passes ? 8 : 5;
     // The particle columns in place (shared memory) or copied in; released
     // after the image's blocking read, when no kernel uses them any more.
     HostViews views(context_.get(), queue_.get());
-    cl_mem inputs[5];
-    for (int i = 0; i < 5; ++i) {
+    cl_mem inputs[8];
+    for (int i = 0; i < column_count; ++i) {
         const std::size_t bytes = n * sizeof(float);
         if (host_views_ && n > 0) {
             // Read only: no kernel writes the particles.
@@ -715,11 +802,12 @@ void OpenCLBackendImpl::splat(const FireParticles& particles, const df_render_pa
         }
     }
     zero(splat_sums_, pixels * 4 * sizeof(cl_uint));
+    if (request.passes) zero(splat_pass_sums_, pixels * DF_PASS_CHANNELS * sizeof(cl_ulong));
     if (n > 0) {
         if (splat_tiles_)
-            splat_with_tiles(inputs, n, params);
+            splat_with_tiles(inputs, n, params, request);
         else
-            splat_with_atomics(inputs, n, params);
+            splat_with_atomics(inputs, n, params, request);
     }
     reserve(splat_rgba_, pixels * 4 * sizeof(float));
     const ClKernel& f = splat_finish_;
@@ -729,10 +817,35 @@ void OpenCLBackendImpl::splat(const FireParticles& particles, const df_render_pa
     arg(f, 3, splat_rgba_);
     launch(f, pixels, splat_group_, "clEnqueueNDRangeKernel df_splat_finish_pixels");
     download(splat_rgba_, image.rgba.data(), pixels * 4 * sizeof(float));
+    if (request.passes) finish_splat_passes(pixels, image);
 }
 
-void OpenCLBackendImpl::splat_with_atomics(const cl_mem* particles, std::size_t n, const df_render_params& params)
+// The pass means are host code shared by every backend (splat_finish_passes),
+// so the sums come back with the alpha counts they are divided by.
+void OpenCLBackendImpl::finish_splat_passes(std::size_t pixels, Image& image)
 {
+    splat_counts_host_.resize(pixels * 4);
+    splat_pass_sums_host_.resize(pixels * DF_PASS_CHANNELS);
+    download(splat_sums_, splat_counts_host_.data(), pixels * 4 * sizeof(cl_uint));
+    download(splat_pass_sums_, splat_pass_sums_host_.data(), pixels * DF_PASS_CHANNELS * sizeof(cl_ulong));
+    allocate_splat_passes(image);
+    splat_finish_passes(splat_counts_host_.data(), splat_pass_sums_host_.data(), 0, pixels, image);
+}
+
+void OpenCLBackendImpl::splat_with_atomics(const cl_mem* particles, std::size_t n, const df_render_params& params,
+                                           const Image::Request& request)
+{
+    if (request.passes) {
+        const ClKernel& k = splat_particles_passes_;
+        for (cl_uint i = 0; i < 8; ++i) arg(k, i, particles[i]);
+        arg(k, 8, static_cast<cl_uint>(n));
+        arg(k, 9, params);
+        arg(k, 10, request.frame_time);
+        arg(k, 11, splat_sums_);
+        arg(k, 12, splat_pass_sums_);
+        launch(k, n, splat_group_, "clEnqueueNDRangeKernel df_splat_particles_passes");
+        return;
+    }
     const ClKernel& k = splat_particles_;
     for (cl_uint i = 0; i < 5; ++i) arg(k, i, particles[i]);
     arg(k, 5, static_cast<cl_uint>(n));
@@ -741,7 +854,8 @@ void OpenCLBackendImpl::splat_with_atomics(const cl_mem* particles, std::size_t 
     launch(k, n, splat_group_, "clEnqueueNDRangeKernel df_splat_particles");
 }
 
-void OpenCLBackendImpl::splat_with_tiles(const cl_mem* particles, std::size_t n, const df_render_params& params)
+void OpenCLBackendImpl::splat_with_tiles(const cl_mem* particles, std::size_t n, const df_render_params& params,
+                                         const Image::Request& request)
 {
     const std::size_t tiles_x = round_up(static_cast<std::size_t>(params.camera.width), kSplatTile) / kSplatTile;
     const std::size_t tiles_y = round_up(static_cast<std::size_t>(params.camera.height), kSplatTile) / kSplatTile;
@@ -791,6 +905,21 @@ void OpenCLBackendImpl::splat_with_tiles(const cl_mem* particles, std::size_t n,
     arg(f, 5, splat_tile_list_);
     launch(f, blocks, tile_group_, "clEnqueueNDRangeKernel df_splat_tile_fill");
 
+    if (request.passes) {
+        const ClKernel& t = splat_tiles_passes_;
+        for (cl_uint i = 0; i < 8; ++i) arg(t, i, particles[i]);
+        arg(t, 8, params);
+        arg(t, 9, request.frame_time);
+        arg(t, 10, splat_tile_offset_);
+        arg(t, 11, static_cast<cl_uint>(blocks));
+        arg(t, 12, static_cast<cl_uint>(tiles_x));
+        arg(t, 13, static_cast<cl_uint>(tiles));
+        arg(t, 14, splat_tile_list_);
+        arg(t, 15, splat_sums_);
+        arg(t, 16, splat_pass_sums_);
+        launch(t, tiles, tile_group_, "clEnqueueNDRangeKernel df_splat_tiles_passes");
+        return;
+    }
     const ClKernel& t = splat_tiles_kernel_;
     for (cl_uint i = 0; i < 5; ++i) arg(t, i, particles[i]);
     arg(t, 5, params);

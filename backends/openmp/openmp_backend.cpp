@@ -1,10 +1,12 @@
 #include "backends/openmp/openmp_backend.h"
 
 #include "backends/splat_accumulate.h"
+#include "backends/volume_accumulate.h"
 
 #include "kernels/df_fire.h"
 #include "kernels/df_integrate.h"
 #include "kernels/df_splat.h"
+#include "kernels/df_volume.h"
 
 #include <omp.h>
 
@@ -26,6 +28,7 @@ namespace {
 constexpr std::size_t kParallelPoints = 4096;
 constexpr std::size_t kParallelCandidates = 16384;
 constexpr std::size_t kParallelSplats = 4096;
+constexpr std::size_t kParallelVolume = 4096;  // particles
 
 // Per-thread splat accumulators together may take this much; larger images
 // use fewer threads rather than exhaust memory (a 4K image needs 133 MB each).
@@ -334,10 +337,32 @@ __attribute__((flatten)) void splat_range(const FireParticles& p, std::size_t fi
     }
 }
 
-// One thread's fixed-point RGBA sums; all zero between calls (the merge clears
-// what it reads), so no pass is spent clearing.
+// The same with the pass sums (render.passes); a separate loop, so the plain
+// splat above keeps its speed.
+__attribute__((flatten)) void splat_range_passes(const FireParticles& p, std::size_t first, std::size_t last,
+                                                 const df_render_params& P, float frame_time, df_u32* acc,
+                                                 df_splat_u64* pass_acc, df_i32 width)
+{
+    const std::size_t n = p.x.size();
+    const float* vx = velocity_column(p.vx, n);
+    const float* vy = velocity_column(p.vy, n);
+    const float* vz = velocity_column(p.vz, n);
+    const bool moving = vx && vy && vz;
+    for (std::size_t i = first; i < last; ++i) {
+        df_splat_particle sp;
+        if (!df_splat_prepare(p.x[i], p.y[i], p.z[i], p.temperature[i], p.age[i], &P, &sp)) continue;
+        df_splat_pass q;
+        df_splat_prepare_pass(p.x[i], p.y[i], p.z[i], p.temperature[i], moving ? vx[i] : 0.0f,
+                              moving ? vy[i] : 0.0f, moving ? vz[i] : 0.0f, frame_time, &P, &q);
+        splat_accumulate_passes(sp, q, acc, pass_acc, width);
+    }
+}
+
+// One thread's fixed-point RGBA (and pass) sums; all zero between calls (the
+// merge clears what it reads), so no pass is spent clearing.
 struct alignas(64) SplatAccumulator {
     std::vector<df_u32> counts;
+    std::vector<df_splat_u64> pass_counts;  // DF_PASS_CHANNELS per pixel, only with passes
 };
 
 // Backend ---------------------------------------------------------------------------
@@ -433,15 +458,25 @@ public:
         // needs no clearing pass first.
         if (image.width != width || image.height != height || image.rgba.size() != pixels * 4)
             image.resize(width, height);
+        const bool passes = image.request.passes;
+        const float frame_time = image.request.frame_time;
+        if (passes)
+            allocate_splat_passes(image);
+        else
+            image.clear_passes();
         const std::size_t n = std::min({particles.x.size(), particles.y.size(), particles.z.size(),
                                         particles.temperature.size(), particles.age.size()});
-        const std::size_t buffer_bytes = std::max<std::size_t>(1, pixels * 4 * sizeof(df_u32));
+        const std::size_t buffer_bytes = std::max<std::size_t>(
+            1, pixels * (4 * sizeof(df_u32) + (passes ? DF_PASS_CHANNELS * sizeof(df_splat_u64) : 0)));
         const int team = n < kParallelSplats
                              ? 1
                              : static_cast<int>(std::clamp<std::size_t>(kSplatAccumulatorBudget / buffer_bytes, 1,
                                                                         static_cast<std::size_t>(threads_)));
         if (accumulators_.size() < static_cast<std::size_t>(team)) accumulators_.resize(static_cast<std::size_t>(team));
-        for (int i = 0; i < team; ++i) grow(accumulators_[static_cast<std::size_t>(i)].counts, pixels * 4);
+        for (int i = 0; i < team; ++i) {
+            grow(accumulators_[static_cast<std::size_t>(i)].counts, pixels * 4);
+            if (passes) grow(accumulators_[static_cast<std::size_t>(i)].pass_counts, pixels * DF_PASS_CHANNELS);
+        }
 
         float* rgba = image.rgba.data();
         SplatAccumulator* accs = accumulators_.data();
@@ -451,12 +486,17 @@ public:
         {
             const int nt = omp_get_num_threads();
             df_u32* acc = accs[omp_get_thread_num()].counts.data();
+            df_splat_u64* pass_acc = passes ? accs[omp_get_thread_num()].pass_counts.data() : nullptr;
             // Integer sums do not depend on which thread added what, so
             // particles can go to whichever thread is free.
 #pragma omp for schedule(dynamic, 1)
             for (std::ptrdiff_t c = 0; c < particle_chunks; ++c) {
                 const std::size_t first = static_cast<std::size_t>(c) * kSplatChunk;
-                splat_range(particles, first, std::min(n, first + kSplatChunk), P, acc, width);
+                const std::size_t last = std::min(n, first + kSplatChunk);
+                if (passes)
+                    splat_range_passes(particles, first, last, P, frame_time, acc, pass_acc, width);
+                else
+                    splat_range(particles, first, last, P, acc, width);
             }  // implicit barrier: every particle is in some accumulator
             // Merge chunk by chunk (each stays in L1): add every accumulator
             // into the first, clearing what was read, then the tone curve.
@@ -480,12 +520,143 @@ public:
 #pragma omp simd
                 for (std::ptrdiff_t i = 0; i < count; ++i)
                     df_splat_finish(sum[4 * i], sum[4 * i + 1], sum[4 * i + 2], sum[4 * i + 3], &P, out + 4 * i);
+                if (passes) merge_and_finish_passes(accs, nt, total, c0, c1, image);
                 std::fill(sum, sum + len, 0u);
             }
         }
     }
 
+    // Rasterization: the grid is cut into slabs of layers (along y or z,
+    // whichever has more) with about equal particle counts, a few per thread;
+    // whichever thread is free zeroes, fills and finishes a whole slab,
+    // adding the corners in its layers of every particle that reaches them.
+    // A particle straddling two slabs is deposited by each into its own
+    // layers, so no voxel has two writers, and integer sums make the result
+    // independent of who did what.
+    void rasterize(const FireParticles& fire, const SmokeParticles& smoke, const df_volume_params& params,
+                   VolumeGrid& grid) override
+    {
+        const df_volume_params P = params;
+        grid.reshape(P);
+        const std::size_t voxels = grid.voxels();
+        const std::size_t n = std::min({fire.x.size(), fire.y.size(), fire.z.size(), fire.temperature.size(),
+                                        fire.vx.size(), fire.vy.size(), fire.vz.size()});
+        const std::size_t m = std::min({smoke.x.size(), smoke.y.size(), smoke.z.size(), smoke.density.size()});
+        if (voxels == 0) return;
+        const int axis = P.ny >= P.nz ? 1 : 2;
+        const df_i32 layers = axis == 1 ? P.ny : P.nz;
+        const int team = n + m < kParallelVolume ? 1 : std::clamp(threads_, 1, layers);
+        const int slabs = team == 1 ? 1 : std::min(layers, team * kSlabsPerThread);
+        grow(volume_sums_, voxels * DF_VOLUME_SUMS);
+        grow(volume_layer_, n + m);
+        grow(volume_histogram_, std::size_t(team) * std::size_t(layers));
+
+        df_i64* sums = volume_sums_.data();
+        df_i32* layer = volume_layer_.data();
+        std::uint32_t* histogram = volume_histogram_.data();
+        const std::ptrdiff_t total = static_cast<std::ptrdiff_t>(n + m);
+#pragma omp parallel num_threads(team) if (team > 1)
+        {
+            std::uint32_t* mine = histogram + std::size_t(omp_get_thread_num()) * std::size_t(layers);
+            std::fill(mine, mine + layers, 0u);
+#pragma omp for schedule(static)
+            for (std::ptrdiff_t i = 0; i < total; ++i) {
+                const std::size_t u = std::size_t(i);
+                layer[i] = axis == 1 ? df_volume_base_j(u < n ? fire.y[u] : smoke.y[u - n], &P)
+                                     : df_volume_base_k(u < n ? fire.z[u] : smoke.z[u - n], &P);
+                ++mine[df_clampi(layer[i], 0, layers - 1)];
+            }  // implicit barrier: every histogram is complete
+#pragma omp single
+            split_layers(histogram, omp_get_num_threads(), layers, std::size_t(n + m), slabs);
+            // implicit barrier: the slabs are known
+#pragma omp for schedule(dynamic, 1)
+            for (int k = 0; k < slabs; ++k) {
+                if (axis == 1)
+                    fill_slab<1>(fire, smoke, n, m, P, k, sums, grid);
+                else
+                    fill_slab<2>(fire, smoke, n, m, P, k, sums, grid);
+            }
+        }
+    }
+
 private:
+    // Slabs per thread: more than one, so a thread the OS deschedules holds up one slab, not a share.
+    static constexpr int kSlabsPerThread = 2;
+
+    // Slab k (layers volume_first_layer_[k] .. [k + 1] - 1): zeroed, every
+    // particle's corners in it added, its voxels finished.
+    template <int axis>
+    void fill_slab(const FireParticles& fire, const SmokeParticles& smoke, std::size_t n, std::size_t m,
+                   const df_volume_params& P, int k, df_i64* sums, VolumeGrid& grid) const
+    {
+        const df_i32 lo = volume_first_layer_[std::size_t(k)], hi = volume_first_layer_[std::size_t(k) + 1] - 1;
+        if (lo > hi) return;
+        // The slab's voxels: one contiguous run (z layers), or one per z plane (y layers).
+        const std::size_t row = std::size_t(P.nx), plane = row * std::size_t(P.ny);
+        const std::size_t runs = axis == 1 ? std::size_t(P.nz) : 1;
+        const std::size_t run_first = axis == 1 ? std::size_t(lo) * row : std::size_t(lo) * plane;
+        const std::size_t run_length = (axis == 1 ? row : plane) * std::size_t(hi + 1 - lo);
+        for (std::size_t r = 0; r < runs; ++r) {
+            df_i64* at = sums + (r * plane + run_first) * DF_VOLUME_SUMS;
+            std::fill(at, at + run_length * DF_VOLUME_SUMS, df_i64(0));
+        }
+        const df_i32* layer = volume_layer_.data();
+        for (std::size_t i = 0; i < n; ++i) {
+            if (layer[i] < lo - 1 || layer[i] > hi) continue;  // neither of its layers is ours
+            df_volume_particle s;
+            if (df_volume_prepare_fire(fire.x[i], fire.y[i], fire.z[i], fire.temperature[i], fire.vx[i], fire.vy[i],
+                                       fire.vz[i], &P, &s))
+                volume_deposit_fire<axis>(s, P, sums, lo, hi);
+        }
+        for (std::size_t i = 0; i < m; ++i) {
+            if (layer[n + i] < lo - 1 || layer[n + i] > hi) continue;
+            df_volume_particle s;
+            if (df_volume_prepare_soot(smoke.x[i], smoke.y[i], smoke.z[i], smoke.density[i], &P, &s))
+                volume_deposit_soot<axis>(s, P, sums, lo, hi);
+        }
+        for (std::size_t r = 0; r < runs; ++r)
+            finish_volume(sums, P, grid, r * plane + run_first, r * plane + run_first + run_length);
+    }
+
+    // Cuts layers 0..nz-1 into `slabs` contiguous slabs of about equal
+    // particle counts (summing the nt histograms of nz layers each), at least
+    // one layer each: slab k is layers volume_first_layer_[k] .. [k + 1] - 1.
+    // Only the speed depends on the cut.
+    void split_layers(const std::uint32_t* histogram, int nt, df_i32 nz, std::size_t total, int slabs)
+    {
+        grow(volume_first_layer_, std::size_t(slabs) + 1);
+        df_i32* cut = volume_first_layer_.data();
+        cut[0] = 0;
+        std::size_t seen = 0;
+        int next = 1;
+        for (df_i32 k = 0; k < nz; ++k) {
+            for (int t = 0; t < nt; ++t) seen += histogram[std::size_t(t) * std::size_t(nz) + std::size_t(k)];
+            while (next < slabs && (seen * std::size_t(slabs) >= total * std::size_t(next) ||
+                                    nz - (k + 1) <= slabs - next) && k + 1 > cut[next - 1])
+                cut[next++] = k + 1;
+        }
+        while (next <= slabs) cut[next++] = nz;
+    }
+
+    // Pass sums of pixels [c0, c1): every accumulator's into the first
+    // (clearing what was read), then the means from the merged alpha counts.
+    static void merge_and_finish_passes(SplatAccumulator* accs, int nt, const df_u32* counts, std::size_t c0,
+                                        std::size_t c1, Image& image)
+    {
+        df_splat_u64* sum = accs[0].pass_counts.data() + c0 * DF_PASS_CHANNELS;
+        const std::ptrdiff_t len = static_cast<std::ptrdiff_t>((c1 - c0) * DF_PASS_CHANNELS);
+        for (int k = 1; k < nt; ++k) {
+            df_splat_u64* other = accs[k].pass_counts.data() + c0 * DF_PASS_CHANNELS;
+#pragma omp simd
+            for (std::ptrdiff_t j = 0; j < len; ++j) {
+                sum[j] += other[j];
+                other[j] = 0u;
+            }
+        }
+        splat_finish_passes(counts, accs[0].pass_counts.data(), c0, c1, image);
+        std::fill(sum, sum + len, df_splat_u64(0));
+    }
+
     static void check_fire_request(const FireRequest& request)
     {
         const std::size_t table_floats = static_cast<std::size_t>(DF_TABLE_SIZE) * DF_TABLE_STRIDE;
@@ -520,6 +691,12 @@ private:
     std::vector<FireChunk> chunks_;
     std::vector<std::uint8_t> accepted_;  // one accept flag per candidate
     std::vector<SplatAccumulator> accumulators_;  // one per splatting thread
+    // Rasterization scratch: per-voxel sums, per-particle base layers,
+    // per-thread layer histograms, the slabs' first layers.
+    std::vector<df_i64> volume_sums_;
+    std::vector<df_i32> volume_layer_;
+    std::vector<std::uint32_t> volume_histogram_;
+    std::vector<df_i32> volume_first_layer_;
 };
 
 }  // namespace

@@ -49,6 +49,12 @@ public:
     {
         splat_serial(particles, params, image);
     }
+
+    void rasterize(const FireParticles& fire, const SmokeParticles& smoke, const df_volume_params& params,
+                   VolumeGrid& grid) override
+    {
+        rasterize_serial(fire, smoke, params, grid);
+    }
 };
 
 }  // namespace

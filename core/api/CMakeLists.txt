@@ -38,7 +38,7 @@ target_compile_features(dragonfire PUBLIC cxx_std_17)
 # interface as well: a shared library hides them; a static one exports them as
 # $<LINK_ONLY:...> (link only: no -fopenmp or include path reaches a consumer's
 # compile), and dragonfireConfig.cmake then finds them.
-set(_private_libraries OpenImageIO::OpenImageIO)
+set(_private_libraries OpenImageIO::OpenImageIO OpenVDB::openvdb)
 if(DRAGONFIRE_WITH_OPENMP)
   list(APPEND _private_libraries OpenMP::OpenMP_CXX)
 endif()
@@ -89,7 +89,7 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dragonfireConfig.cmake
 # a shared one only in Libs.private.
 file(RELATIVE_PATH DRAGONFIRE_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
 string(REGEX REPLACE "/$" "" DRAGONFIRE_PC_TO_PREFIX "${DRAGONFIRE_PC_TO_PREFIX}")
-set(_pc_deps "-lOpenImageIO -lOpenImageIO_Util")
+set(_pc_deps "-lOpenImageIO -lOpenImageIO_Util -lopenvdb -ltbb")
 if(DRAGONFIRE_WITH_OPENMP)
   string(APPEND _pc_deps " -fopenmp")
 endif()

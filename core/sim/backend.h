@@ -4,7 +4,9 @@
 #pragma once
 
 #include "core/model/fire_particles.h"
+#include "core/model/smoke_particles.h"
 #include "core/render/image.h"
+#include "core/render/volume_grid.h"
 #include "kernels/df_render.h"
 #include "kernels/df_types.h"
 
@@ -96,6 +98,17 @@ public:
     // Splats particles as soft billboards into image (resized to the camera's
     // resolution, cleared to transparent black first).
     virtual void splat(const FireParticles& particles, const df_render_params& params, Image& image) = 0;
+
+    // Rasterizes the fire particles (density, temperature, flame, velocity)
+    // and the smoke particles (soot) into grid, reshaped to params' lattice
+    // (kernels/df_volume.h, docs/volumes.md); bit-identical on every backend.
+    // A backend without it says so.
+    virtual void rasterize(const FireParticles& fire, const SmokeParticles& smoke, const df_volume_params& params,
+                           VolumeGrid& grid)
+    {
+        (void)fire, (void)smoke, (void)params, (void)grid;
+        throw BackendError("the " + name() + " backend cannot rasterize volumes (use serial, openmp or opencl)");
+    }
 
     // Host<->device bytes moved since the last call (0 for host backends).
     virtual std::uint64_t take_transfer_bytes() { return 0; }
