@@ -12,7 +12,8 @@
  * Use: df_splat_prepare once per particle; where it returns 1, for every pixel
  * in [x0, x1] x [y0, y1] add df_splat_weight's four increments to that pixel's
  * df_u32 RGBA accumulator (wrap-free, see DF_SPLAT_SCALE); then
- * df_splat_finish turns each pixel's sums into the float RGBA of core/image.h. */
+ * df_splat_finish turns each pixel's sums into the scene-linear float RGBA of
+ * core/render/image.h. */
 #ifndef DF_SPLAT_H
 #define DF_SPLAT_H
 #include "df_render.h"
@@ -22,7 +23,7 @@
  * DF_SPLAT_SCALE counts, so a pixel channel can take 2^32 / 4096 = 1,048,576
  * full-strength contributions before it wraps. Realistic worst cases stay
  * below ~10^4 (the sum is the projected particle area per pixel, independent
- * of distance); the tone curve is already saturated at a sum of ~17/exposure. */
+ * of distance); the PNG's display curve is saturated at a sum of ~17/exposure. */
 #define DF_SPLAT_SCALE 4096.0f
 #define DF_SPLAT_INV_SCALE 0.000244140625f /* 1 / 4096, exact */
 
@@ -89,7 +90,8 @@ DF_INLINE float df_splat_exp_neg(float x)
 }
 
 /* The soft tone curve 1 - exp(-x): linear near 0, approaches 1 without
- * clipping. NaN and negative inputs give 0. */
+ * clipping. NaN and negative inputs give 0. Alpha's coverage curve, and the
+ * PNG's display transform of each colour channel. */
 DF_INLINE float df_splat_tone(float x)
 {
     return 1.0f - df_splat_exp_neg(df_clampf(x, 0.0f, 87.0f));
@@ -120,6 +122,22 @@ DF_INLINE void df_splat_blackbody(float t, const df_render_params* p, float* r, 
     *r = (k[0] + (k[4] - k[0]) * f) * e;
     *g = (k[1] + (k[5] - k[1]) * f) * e;
     *b = (k[2] + (k[6] - k[2]) * f) * e;
+}
+
+/* The emitted colour of a particle at this temperature: the ramp's or the
+ * blackbody table's, each component in [0, 1], and the darkening factor in
+ * [0, 1] it is scaled by (returned; 1 for blackbody, whose table holds its
+ * own Planck darkening). The PLY's red green blue are colour * darkening. */
+DF_INLINE float df_splat_color(float temperature, const df_render_params* p, float* r, float* g, float* b)
+{
+    float t = df_clampf((temperature - p->ambient_temperature) * p->inv_temperature_range + p->temperature_bias,
+                        0.0f, 1.0f);
+    if (p->color_mode == DF_COLOR_BLACKBODY) {
+        df_splat_blackbody(t, p, r, g, b);
+        return 1.0f;
+    }
+    df_splat_ramp(t, r, g, b);
+    return p->darkening ? t : 1.0f;
 }
 
 /* Projects and shades one particle. Returns 0 (and leaves *s undefined) when
@@ -155,16 +173,8 @@ DF_INLINE df_i32 df_splat_prepare(float x, float y, float z, float temperature, 
     float k = true_radius * p->inv_min_radius_px;
     float amplitude = df_minf(k * k, 1.0f);
 
-    float t = df_clampf((temperature - p->ambient_temperature) * p->inv_temperature_range + p->temperature_bias,
-                        0.0f, 1.0f);
     float cr, cg, cb;
-    float dark = 1.0f; /* the blackbody table holds its own (Planck) darkening */
-    if (p->color_mode == DF_COLOR_BLACKBODY) {
-        df_splat_blackbody(t, p, &cr, &cg, &cb);
-    } else {
-        df_splat_ramp(t, &cr, &cg, &cb);
-        dark = p->darkening ? t : 1.0f;
-    }
+    float dark = df_splat_color(temperature, p, &cr, &cg, &cb);
     float alpha = p->alpha_by_age ? df_clampf(1.0f - age * p->inv_max_age, 0.0f, 1.0f) : 1.0f;
     float coverage = df_clampf(alpha * amplitude, 0.0f, 1.0f);
     float a = coverage * DF_SPLAT_SCALE;
@@ -213,15 +223,101 @@ DF_INLINE df_i32 df_splat_weight(df_i32 px, df_i32 py, const df_splat_particle* 
     return w > 0.0f;
 }
 
-/* One pixel's accumulated counts -> linear-light, premultiplied float RGBA:
- * colour 1 - exp(-exposure * sum), alpha 1 - exp(-sum) (coverage adds like
- * optical depth). Zero sums give exactly 0; the result is always in [0, 1]. */
+/* Passes (render.passes, docs/rendering.md "Passes"): per pixel
+ * DF_PASS_CHANNELS 64-bit sums, each the pixel's alpha increment times the
+ * particle's quantized value. The pass sum over the alpha sum is then exactly
+ * the coverage-weighted mean of the quantized values, whatever the order of
+ * additions; signed values add as two's complement. Only splats that ask for
+ * passes pay for them. */
+#define DF_PASS_CHANNELS 4               /* depth, temperature, motion x, motion y */
+#define DF_PASS_DEPTH_SCALE 1024.0f      /* counts per metre */
+#define DF_PASS_TEMPERATURE_SCALE 64.0f  /* counts per kelvin */
+#define DF_PASS_MOTION_SCALE 256.0f      /* counts per pixel */
+/* |quantized value| <= 2^30, so an increment (<= 2^12 * 2^30) times 2^21
+ * contributions to one pixel stays inside a signed 64-bit sum. */
+#define DF_PASS_LIMIT 1073741824.0f
+
+#ifdef DF_OPENCL
+typedef ulong df_splat_u64;
+typedef long df_splat_i64;
+#else
+typedef uint64_t df_splat_u64;
+typedef int64_t df_splat_i64;
+#endif
+
+/* A particle's quantized pass values, in DF_PASS_CHANNELS order. */
+typedef struct {
+    df_i32 q[DF_PASS_CHANNELS];
+} df_splat_pass;
+
+/* round(v * scale), clamped to +-DF_PASS_LIMIT (NaN gives -DF_PASS_LIMIT). */
+DF_INLINE df_i32 df_splat_quantize(float v, float scale)
+{
+    return df_splat_floor_i(df_clampf(v * scale, -DF_PASS_LIMIT, DF_PASS_LIMIT) + 0.5f);
+}
+
+/* Screen position (px) and depth along the view axis of a world point, with
+ * the very expressions of df_splat_prepare. Returns 0 for a non-finite point
+ * or one outside [near plane, DF_SPLAT_FAR]. */
+DF_INLINE df_i32 df_splat_project(float x, float y, float z, const df_render_params* p, float* sx, float* sy,
+                                  float* depth)
+{
+    const df_camera* c = &p->camera;
+    float vx = x - c->position[0];
+    float vy = y - c->position[1];
+    float vz = z - c->position[2];
+    float xc = vx * c->right[0] + vy * c->right[1] + vz * c->right[2];
+    float yc = vx * c->up[0] + vy * c->up[1] + vz * c->up[2];
+    float zc = vx * c->forward[0] + vy * c->forward[1] + vz * c->forward[2];
+    float sum = xc + yc + zc;
+    if (!((sum - sum) == 0.0f)) return 0;
+    if (!(zc >= p->near_plane) || zc > DF_SPLAT_FAR) return 0;
+    float inv_z = df_splat_rcp(zc);
+    *sx = (float)c->width * 0.5f + (c->focal_px * xc) * inv_z;
+    *sy = (float)c->height * 0.5f - (c->focal_px * yc) * inv_z;
+    *depth = zc;
+    return 1;
+}
+
+/* The pass values of a particle df_splat_prepare accepted: its depth, its
+ * temperature (K) and its screen motion over frame_time seconds at velocity
+ * v (m/s), in pixels with +x right and +y up; 0 where the moved point leaves
+ * the view volume or v is not finite. */
+DF_INLINE void df_splat_prepare_pass(float x, float y, float z, float temperature, float vx, float vy, float vz,
+                                     float frame_time, const df_render_params* p, df_splat_pass* out)
+{
+    float sx0 = 0.0f, sy0 = 0.0f, z0 = 0.0f, sx1 = 0.0f, sy1 = 0.0f, z1 = 0.0f;
+    df_splat_project(x, y, z, p, &sx0, &sy0, &z0);
+    df_i32 moved =
+        df_splat_project(x + vx * frame_time, y + vy * frame_time, z + vz * frame_time, p, &sx1, &sy1, &z1);
+    out->q[0] = df_splat_quantize(z0, DF_PASS_DEPTH_SCALE);
+    out->q[1] = df_splat_quantize(temperature, DF_PASS_TEMPERATURE_SCALE);
+    out->q[2] = moved ? df_splat_quantize(sx1 - sx0, DF_PASS_MOTION_SCALE) : 0;
+    out->q[3] = moved ? df_splat_quantize(sy0 - sy1, DF_PASS_MOTION_SCALE) : 0;
+}
+
+/* The pass sums' increments at a pixel whose alpha increment is alpha. */
+DF_INLINE void df_splat_pass_increments(df_u32 alpha, const df_splat_pass* pass, df_splat_u64* increment)
+{
+    df_splat_i64 a = (df_splat_i64)alpha;
+    increment[0] = (df_splat_u64)(a * (df_splat_i64)pass->q[0]);
+    increment[1] = (df_splat_u64)(a * (df_splat_i64)pass->q[1]);
+    increment[2] = (df_splat_u64)(a * (df_splat_i64)pass->q[2]);
+    increment[3] = (df_splat_u64)(a * (df_splat_i64)pass->q[3]);
+}
+
+/* One pixel's accumulated counts -> scene-linear, premultiplied float RGBA:
+ * colour exposure * sum (linear light, may exceed 1), alpha 1 - exp(-sum)
+ * (coverage adds like optical depth, in [0, 1]). Zero sums give exactly 0.
+ * The display transform (df_splat_tone per colour channel) is the PNG's
+ * alone (core/render/display.h), so a PNG keeps the bits of the old
+ * tone-mapped image: it tones exactly this product. */
 DF_INLINE void df_splat_finish(df_u32 r, df_u32 g, df_u32 b, df_u32 a, const df_render_params* p, float* rgba)
 {
     float gain = p->exposure * DF_SPLAT_INV_SCALE;
-    rgba[0] = df_splat_tone((float)r * gain);
-    rgba[1] = df_splat_tone((float)g * gain);
-    rgba[2] = df_splat_tone((float)b * gain);
+    rgba[0] = (float)r * gain;
+    rgba[1] = (float)g * gain;
+    rgba[2] = (float)b * gain;
     rgba[3] = df_splat_tone((float)a * DF_SPLAT_INV_SCALE);
 }
 

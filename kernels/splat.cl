@@ -140,7 +140,97 @@ __kernel void df_splat_tiles(__global const float* x, __global const float* y, _
     }
 }
 
-/* One work-item per pixel: counters to linear-light premultiplied RGBA. */
+/* Adds a 64-bit pass increment to a sum stored as two uints (low word
+ * first, as a little-endian ulong) with 32-bit atomics only: the carry out
+ * of the low word goes into the high word, so the final sum is exact in any
+ * order (no cl_khr_int64_base_atomics needed). */
+DF_INLINE void df_splat_atomic_add64(__global uint* sum, df_splat_u64 increment)
+{
+    const uint lo = (uint)increment;
+    const uint hi = (uint)(increment >> 32);
+    const uint old = atomic_add(sum, lo);
+    const uint carry = (uint)(old + lo < old);
+    if (hi + carry) atomic_add(sum + 1, hi + carry);
+}
+
+/* With passes (render.passes): as df_splat_particles, plus the pass sums,
+ * DF_PASS_CHANNELS 64-bit sums per pixel, as pairs of uints. */
+__kernel void df_splat_particles_passes(__global const float* x, __global const float* y, __global const float* z,
+                                        __global const float* temperature, __global const float* age,
+                                        __global const float* vx, __global const float* vy,
+                                        __global const float* vz, const uint count, const df_render_params params,
+                                        const float frame_time, __global uint* sums, __global uint* pass_sums)
+{
+    const uint i = get_global_id(0);
+    if (i >= count) return;
+    df_splat_particle s;
+    if (!df_splat_prepare(x[i], y[i], z[i], temperature[i], age[i], &params, &s)) return;
+    df_splat_pass q;
+    df_splat_prepare_pass(x[i], y[i], z[i], temperature[i], vx[i], vy[i], vz[i], frame_time, &params, &q);
+    const uint width = (uint)params.camera.width;
+    for (df_i32 py = s.y0; py <= s.y1; ++py) {
+        for (df_i32 px = s.x0; px <= s.x1; ++px) {
+            df_u32 inc[4];
+            if (!df_splat_weight(px, py, &s, inc)) continue;
+            const uint pixel = (uint)py * width + (uint)px;
+            __global uint* sum = sums + pixel * 4u;
+            if (inc[0]) atomic_add(sum + 0, inc[0]);
+            if (inc[1]) atomic_add(sum + 1, inc[1]);
+            if (inc[2]) atomic_add(sum + 2, inc[2]);
+            if (!inc[3]) continue;
+            atomic_add(sum + 3, inc[3]);
+            df_splat_u64 pinc[DF_PASS_CHANNELS];
+            df_splat_pass_increments(inc[3], &q, pinc);
+            __global uint* pass = pass_sums + pixel * (2u * DF_PASS_CHANNELS);
+            for (int k = 0; k < DF_PASS_CHANNELS; ++k) df_splat_atomic_add64(pass + 2 * k, pinc[k]);
+        }
+    }
+}
+
+/* Tiles, pass 4 with passes: as df_splat_tiles, plus the pass sums. */
+__kernel void df_splat_tiles_passes(__global const float* x, __global const float* y, __global const float* z,
+                                    __global const float* temperature, __global const float* age,
+                                    __global const float* vx, __global const float* vy, __global const float* vz,
+                                    const df_render_params params, const float frame_time,
+                                    __global const uint* offset, const uint blocks, const uint tiles_x,
+                                    const uint tiles, __global const uint* list, __global uint* sums,
+                                    __global ulong* pass_sums)
+{
+    const uint tile = get_global_id(0);
+    if (tile >= tiles) return;
+    const df_i32 tx0 = (df_i32)((tile % tiles_x) * DF_SPLAT_TILE);
+    const df_i32 ty0 = (df_i32)((tile / tiles_x) * DF_SPLAT_TILE);
+    const uint width = (uint)params.camera.width;
+    const uint begin = offset[tile * blocks];
+    const uint end = offset[(tile + 1u) * blocks];
+    for (uint k = begin; k < end; ++k) {
+        const uint i = list[k];
+        df_splat_particle s;
+        if (!df_splat_prepare(x[i], y[i], z[i], temperature[i], age[i], &params, &s)) continue;
+        df_splat_pass q;
+        df_splat_prepare_pass(x[i], y[i], z[i], temperature[i], vx[i], vy[i], vz[i], frame_time, &params, &q);
+        const df_i32 x0 = max(s.x0, tx0), x1 = min(s.x1, tx0 + DF_SPLAT_TILE - 1);
+        const df_i32 y0 = max(s.y0, ty0), y1 = min(s.y1, ty0 + DF_SPLAT_TILE - 1);
+        for (df_i32 py = y0; py <= y1; ++py) {
+            for (df_i32 px = x0; px <= x1; ++px) {
+                df_u32 inc[4];
+                df_splat_weight(px, py, &s, inc);
+                const uint pixel = (uint)py * width + (uint)px;
+                __global uint* sum = sums + pixel * 4u;
+                sum[0] += inc[0];
+                sum[1] += inc[1];
+                sum[2] += inc[2];
+                sum[3] += inc[3];
+                df_splat_u64 pinc[DF_PASS_CHANNELS];
+                df_splat_pass_increments(inc[3], &q, pinc);
+                __global ulong* pass = pass_sums + pixel * DF_PASS_CHANNELS;
+                for (int c = 0; c < DF_PASS_CHANNELS; ++c) pass[c] += pinc[c];
+            }
+        }
+    }
+}
+
+/* One work-item per pixel: counters to scene-linear premultiplied RGBA. */
 __kernel void df_splat_finish_pixels(__global const uint* sums, const uint pixels, const df_render_params params,
                                      __global float* rgba)
 {

@@ -1,7 +1,8 @@
 // Image measures of how fire reads (issue 8, "It boils and looks grainy"), on
-// the linear-light luminance of rendered frames.
+// the displayed luminance of rendered frames.
 #pragma once
 
+#include "core/render/display.h"
 #include "core/render/image.h"
 
 #include <algorithm>
@@ -11,13 +12,16 @@
 
 namespace dragonfire::test {
 
-// Rec. 709 luminance of every pixel, row-major.
+// Rec. 709 luminance of every pixel, row-major, of the image as the PNG
+// shows it (the display transform of the scene-linear render), which is what
+// the grain and coarse-change figures of docs/model.md were measured on.
 inline std::vector<double> luminance(const core::Image& image)
 {
     std::vector<double> out(static_cast<std::size_t>(image.width) * static_cast<std::size_t>(image.height));
     for (std::size_t i = 0; i < out.size(); ++i) {
         const float* p = image.rgba.data() + i * 4;
-        out[i] = 0.2126 * p[0] + 0.7152 * p[1] + 0.0722 * p[2];
+        out[i] = 0.2126 * core::display_tone(p[0]) + 0.7152 * core::display_tone(p[1]) +
+                 0.0722 * core::display_tone(p[2]);
     }
     return out;
 }

@@ -6,6 +6,7 @@
 #include "core/model/scene.h"
 #include "core/render/blackbody.h"
 #include "core/render/camera.h"
+#include "core/render/display.h"
 #include "core/render/image.h"
 #include "core/scene/scene_parse.h"
 #include "core/sim/backend.h"
@@ -183,11 +184,13 @@ struct Display {
     double luma() const { return 0.2126 * r + 0.7152 * g + 0.0722 * b; }
 };
 
-// The PNG's colour of a pixel: premultiplied linear fire -> straight colour -> sRGB.
+// The PNG's colour of a pixel: premultiplied scene-linear fire -> display
+// transform -> straight colour -> sRGB.
 Display display(const Image& image, std::size_t i)
 {
     const float a = image.rgba[4 * i + 3];
-    return {srgb(image.rgba[4 * i] / a), srgb(image.rgba[4 * i + 1] / a), srgb(image.rgba[4 * i + 2] / a)};
+    const auto shown = [&](int c) { return srgb(display_tone(image.rgba[4 * i + c]) / a); };
+    return {shown(0), shown(1), shown(2)};
 }
 
 Display mean(const std::vector<Display>& v, std::size_t from, std::size_t to)

@@ -76,6 +76,8 @@ TEST(ExrMetadata, RatesAndHashes)
     Scene other = ntsc;
     EXPECT_EQ(scene_hash(other), scene_hash(ntsc));
     EXPECT_EQ(scene_hash(other).size(), 16u);
+    other.frames = ntsc.frames + 10;  // a range run's scene: the same frames, the same headers
+    EXPECT_EQ(scene_hash(other), scene_hash(ntsc));
     other.seed = ntsc.seed + 1;
     EXPECT_NE(scene_hash(other), scene_hash(ntsc));
 }
@@ -105,7 +107,7 @@ TEST(ExrMetadata, WrittenFramesCarryItAndRepeatByteForByte)
     EXPECT_EQ(spec.get_int_attribute("dragonfire:frame"), 2);
     EXPECT_EQ(spec.get_string_attribute("dragonfire:version"), DRAGONFIRE_VERSION);
     EXPECT_EQ(spec.get_string_attribute("dragonfire:scene_hash").size(), 16u);
-    const OIIO::ParamValue* fps = spec.find_attribute("FramesPerSecond");
+    const OIIO::ParamValue* fps = spec.find_attribute("framesPerSecond");
     ASSERT_TRUE(fps);
     EXPECT_EQ(static_cast<const int*>(fps->data())[0], 24);
     EXPECT_EQ(static_cast<const int*>(fps->data())[1], 1);

@@ -3,6 +3,7 @@
 #include "core/io/atomic_file.h"
 #include "core/model/fire_particles.h"
 #include "core/io/ply_writer.h"
+#include "core/render/shading.h"
 #include "core/sim/simulation.h"
 #include "core/io/stats_writer.h"
 
@@ -131,6 +132,10 @@ TEST(PlyWriter, HeaderListsFormatCommentVertexCountAndProperties)
               "property float vy\n"
               "property float vz\n"
               "property float density\n"
+              "property float pscale\n"
+              "property float red\n"
+              "property float green\n"
+              "property float blue\n"
               "property uint spline\n"
               "property uint id\n"
               "property uchar kind\n"
@@ -153,22 +158,28 @@ TEST(PlyWriter, PayloadRoundTripsBitForBitAcrossChunkBoundaries)
     EXPECT_EQ(ply.vertex_count, particles.size());
     EXPECT_EQ(ply.properties, (std::vector<std::string>{"float x", "float y", "float z", "float temperature",
                                                          "float age", "float vx", "float vy", "float vz",
-                                                         "float density", "uint spline", "uint id", "uchar kind"}));
+                                                         "float density", "float pscale", "float red", "float green",
+                                                         "float blue", "uint spline", "uint id", "uchar kind"}));
     EXPECT_EQ(ply.trailing_bytes, 0u);
     EXPECT_EQ(bytes.size(), ply_header(particles.size(), 3).size() + particles.size() * ply_vertex_bytes);
 
+    // Without a scene's look: a default scene's particle_size and ramp colour.
+    const PlyLook& look = default_ply_look();
     std::size_t mismatches = 0;
     for (std::size_t i = 0; i < particles.size(); ++i) {
-        const std::uint32_t expected[11] = {
+        const glm::vec3 cd = particle_color(look.render, particles.temperature[i]);
+        const std::uint32_t expected[15] = {
             std::bit_cast<std::uint32_t>(particles.x[i]),  std::bit_cast<std::uint32_t>(particles.y[i]),
             std::bit_cast<std::uint32_t>(particles.z[i]),  std::bit_cast<std::uint32_t>(particles.temperature[i]),
             std::bit_cast<std::uint32_t>(particles.age[i]), std::bit_cast<std::uint32_t>(particles.vx[i]),
             std::bit_cast<std::uint32_t>(particles.vy[i]), std::bit_cast<std::uint32_t>(particles.vz[i]),
-            0u /* density: fire carries no soot */,        std::uint32_t(particles.id[i] >> 32),
+            0u /* density: fire carries no soot */,        std::bit_cast<std::uint32_t>(0.006f) /* 0.012 m / 2 */,
+            std::bit_cast<std::uint32_t>(cd.x),             std::bit_cast<std::uint32_t>(cd.y),
+            std::bit_cast<std::uint32_t>(cd.z),             std::uint32_t(particles.id[i] >> 32),
             std::uint32_t(particles.id[i])};
         if (ply.bytes[i] != 0 && ++mismatches <= 5) ADD_FAILURE() << "vertex " << i << ": kind is not 0 (fire)";
-        for (int k = 0; k < 11; ++k) {
-            const std::uint32_t got = std::bit_cast<std::uint32_t>(ply.payload[i * 11 + k]);
+        for (int k = 0; k < 15; ++k) {
+            const std::uint32_t got = std::bit_cast<std::uint32_t>(ply.payload[i * 15 + k]);
             if (got != expected[k]) {
                 if (++mismatches <= 5) ADD_FAILURE() << "vertex " << i << " property " << k << ": got bits " << got
                                                      << ", expected " << expected[k];
@@ -189,11 +200,11 @@ TEST(PlyWriter, AbsentVelocitiesAndIdsAreWrittenAsZeroAndIndex)
     const fs::path file = dir.path() / "bare.ply";
     write_ply(particles, 1, file);
     const ParsedPly ply = parse_ply(read_bytes(file));
-    ASSERT_EQ(ply.payload.size(), 55u);
+    ASSERT_EQ(ply.payload.size(), 75u);
     for (std::size_t i = 0; i < 5; ++i) {
-        for (int k = 5; k < 8; ++k) EXPECT_EQ(ply.payload[i * 11 + k], 0.0f);
-        EXPECT_EQ(std::bit_cast<std::uint32_t>(ply.payload[i * 11 + 9]), 0u);
-        EXPECT_EQ(std::bit_cast<std::uint32_t>(ply.payload[i * 11 + 10]), std::uint32_t(i));
+        for (int k = 5; k < 8; ++k) EXPECT_EQ(ply.payload[i * 15 + k], 0.0f);
+        EXPECT_EQ(std::bit_cast<std::uint32_t>(ply.payload[i * 15 + 13]), 0u);
+        EXPECT_EQ(std::bit_cast<std::uint32_t>(ply.payload[i * 15 + 14]), std::uint32_t(i));
     }
 }
 
@@ -206,8 +217,39 @@ TEST(PlyWriter, ZeroParticlesGiveAValidEmptyFile)
     EXPECT_EQ(bytes, ply_header(0, 1));
     const ParsedPly ply = parse_ply(bytes);
     EXPECT_EQ(ply.vertex_count, 0u);
-    EXPECT_EQ(ply.properties.size(), 12u);
+    EXPECT_EQ(ply.properties.size(), 16u);
     EXPECT_TRUE(ply.payload.empty());
+}
+
+// pscale and Cd follow the scene's look: half the billboard diameter, and the
+// splatter's colour (here blackbody, hotter particles brighter; the ramp's
+// darkening makes colder ones darker).
+TEST(PlyWriter, PscaleAndColourAreTheSplattersLook)
+{
+    const TempDir dir;
+    Scene scene;
+    scene.render.particle_size = AnimatedFloat(0.03f);
+    scene.render.color = ColorMode::blackbody;
+    const PlyLook look = ply_look(scene, 0.0);
+    FireParticles particles = random_particles(3);
+    particles.temperature = {scene.dynamics.start_temperature.at(0.0), 1000.0f, 200.0f};
+    const fs::path file = dir.path() / "look.ply";
+    write_ply(particles, 1, file, look);
+    const ParsedPly ply = parse_ply(read_bytes(file));
+    ASSERT_EQ(ply.payload.size(), 45u);
+    for (std::size_t i = 0; i < 3; ++i) {
+        EXPECT_EQ(ply.payload[i * 15 + 9], 0.015f);
+        const glm::vec3 cd = particle_color(look.render, particles.temperature[i]);
+        for (int c = 0; c < 3; ++c) {
+            EXPECT_EQ(ply.payload[i * 15 + 10 + c], cd[c]);
+            EXPECT_GE(cd[c], 0.0f);
+            EXPECT_LE(cd[c], 1.0f);
+        }
+    }
+    // At T_i the blackbody's largest channel is 2^blackbody_exposure = 1; below T0 it is all but black.
+    EXPECT_FLOAT_EQ(std::max({ply.payload[10], ply.payload[11], ply.payload[12]}), 1.0f);
+    EXPECT_LT(ply.payload[15 + 10], ply.payload[10]);
+    EXPECT_LT(ply.payload[30 + 10] + ply.payload[30 + 11] + ply.payload[30 + 12], 1e-6f);
 }
 
 TEST(PlyWriter, RefusesColumnsOfDifferentLengths)

@@ -2,6 +2,7 @@
 // switches, and PNG/EXR output through OpenImageIO.
 #include "backends/serial/serial_backend.h"
 #include "core/render/camera.h"
+#include "core/render/display.h"
 #include "core/io/image_io.h"
 #include "kernels/df_splat.h"
 
@@ -348,7 +349,10 @@ TEST(RenderSplat, ParticleOrderDoesNotChangeTheImage)
     EXPECT_GT(channel_sum(a, 3), 100.0);  // the cloud is actually in view
 }
 
-TEST(RenderSplat, OutputStaysInUnitRangeAndDenseCoresDoNotClip)
+// The image is scene-linear: colour is exposure x the summed emission (above
+// 1 in dense cores, nothing clipped), alpha the coverage 1 - exp(-sum) in
+// [0, 1]; only the display transform brings the colour into [0, 1].
+TEST(RenderSplat, ColourIsSceneLinearAndAlphaStaysInUnitRange)
 {
     Scene scene = test_scene();
     scene.render.exposure = 4.0f;
@@ -356,11 +360,28 @@ TEST(RenderSplat, OutputStaysInUnitRangeAndDenseCoresDoNotClip)
     FireParticles dense;
     for (int i = 0; i < 5000; ++i) add_particle(dense, 0.0f, 0.0f, 0.0f, 1500.0f, 0.0f);
     const Image image = render(dense, p);
-    for (float v : image.rgba) {
-        ASSERT_GE(v, 0.0f);
-        ASSERT_LE(v, 1.0f);
+    for (std::size_t i = 0; i < image.rgba.size(); ++i) {
+        ASSERT_GE(image.rgba[i], 0.0f);
+        if (i % 4 == 3) ASSERT_LE(image.rgba[i], 1.0f);
     }
-    EXPECT_GT(image.pixel(kWidth / 2, kHeight / 2)[0], 0.99f);
+    const float* centre = image.pixel(kWidth / 2, kHeight / 2);
+    EXPECT_GT(centre[0], 100.0f);  // 5000 full-strength discs: linear light far above 1
+    EXPECT_GT(display_tone(centre[0]), 0.99f);
+    EXPECT_LE(display_tone(centre[0]), 1.0f);
+
+    // One particle: the colour sum is exposure x the summed increments.
+    FireParticles one;
+    add_particle(one, 0.0f, 0.0f, 0.0f, 1500.0f, 0.0f);
+    df_splat_particle s;
+    ASSERT_TRUE(df_splat_prepare(0.0f, 0.0f, 0.0f, 1500.0f, 0.0f, &p, &s));
+    double red_counts = 0.0;
+    for (int y = s.y0; y <= s.y1; ++y)
+        for (int x = s.x0; x <= s.x1; ++x) {
+            df_u32 inc[4];
+            df_splat_weight(x, y, &s, inc);
+            red_counts += inc[0];
+        }
+    EXPECT_NEAR(channel_sum(render(one, p), 0), 4.0 * red_counts / DF_SPLAT_SCALE, 1e-6 * red_counts);
 }
 
 TEST(RenderSplat, ExtremeInputsNeverProduceNaN)
@@ -400,7 +421,10 @@ TEST(RenderSplat, ExtremeInputsNeverProduceNaN)
     for (const Scene& scene : scenes) {
         const df_render_params p = make_render_params(scene, 0.0);
         const Image image = render(particles, p);
-        for (float v : image.rgba) ASSERT_TRUE(std::isfinite(v) && v >= 0.0f && v <= 1.0f) << v;
+        for (std::size_t i = 0; i < image.rgba.size(); ++i) {
+            const float v = image.rgba[i];
+            ASSERT_TRUE(std::isfinite(v) && v >= 0.0f && (i % 4 != 3 || v <= 1.0f)) << v;
+        }
     }
 }
 
@@ -459,11 +483,13 @@ TEST(RenderImageIo, PngRoundTripsAsStraightSrgb)
     for (int i = 0; i < 6; ++i) {
         const float* src = image.rgba.data() + i * 4;
         const float alpha = bytes[i * 4 + 3] / 255.0f;
-        EXPECT_NEAR(alpha, std::max({src[3], src[0], src[1], src[2]}), 0.5f / 255.0f + 1e-6f) << i;
+        // The display transform first: each colour channel toned into [0, 1].
+        const float shown[3] = {display_tone(src[0]), display_tone(src[1]), display_tone(src[2])};
+        EXPECT_NEAR(alpha, std::max({src[3], shown[0], shown[1], shown[2]}), 0.5f / 255.0f + 1e-6f) << i;
         for (int c = 0; c < 3; ++c) {
-            // Straight sRGB times alpha gives back the premultiplied linear value.
+            // Straight sRGB times alpha gives back the premultiplied toned value.
             const float premultiplied = srgb_decode(bytes[i * 4 + c] / 255.0f) * alpha;
-            EXPECT_NEAR(premultiplied, src[c], 0.01f * alpha + 1e-4f) << "pixel " << i << " channel " << c;
+            EXPECT_NEAR(premultiplied, shown[c], 0.01f * alpha + 1e-4f) << "pixel " << i << " channel " << c;
         }
     }
 }
@@ -484,8 +510,8 @@ TEST(RenderImageIo, PngOverABackgroundIsOpaque)
         const float* src = image.rgba.data() + i * 4;
         EXPECT_EQ(bytes[i * 4 + 3], 255) << "pixel " << i;
         for (int c = 0; c < 3; ++c) {
-            // Premultiplied over: fire + background * (1 - coverage).
-            const float expected = std::min(src[c] + background[c] * (1.0f - src[3]), 1.0f);
+            // Premultiplied over: toned fire + background * (1 - coverage).
+            const float expected = std::min(display_tone(src[c]) + background[c] * (1.0f - src[3]), 1.0f);
             EXPECT_NEAR(srgb_decode(bytes[i * 4 + c] / 255.0f), expected, 0.01f) << "pixel " << i << " channel " << c;
         }
     }

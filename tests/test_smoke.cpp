@@ -552,7 +552,7 @@ TEST(SmokePly, FireThenSmokeWithKindAndDensity)
     Simulation sim(scene, *backend);
     for (int f = 0; f < 12; ++f) sim.step();
     const TempDir dir;
-    write_ply(sim.fire(), sim.smoke(), 12, dir / "p.ply");
+    write_ply(sim.fire(), sim.smoke(), 12, dir / "p.ply", ply_look(scene, sim.time()));
     const std::string bytes = read_bytes(dir / "p.ply");
     const Ply ply = parse_ply(bytes);
     const std::size_t fires = sim.fire().size(), puffs = sim.smoke().count();
@@ -563,13 +563,15 @@ TEST(SmokePly, FireThenSmokeWithKindAndDensity)
     EXPECT_EQ(bytes.size(), ply_header(fires + puffs, 12).size() + (fires + puffs) * ply_vertex_bytes);
     const std::vector<std::pair<std::string, std::string>> layout = {
         {"float", "x"},  {"float", "y"},  {"float", "z"},       {"float", "temperature"}, {"float", "age"},
-        {"float", "vx"}, {"float", "vy"}, {"float", "vz"},      {"float", "density"},     {"uint", "spline"},
-        {"uint", "id"},  {"uchar", "kind"}};
+        {"float", "vx"}, {"float", "vy"}, {"float", "vz"},      {"float", "density"},     {"float", "pscale"},
+        {"float", "red"}, {"float", "green"}, {"float", "blue"}, {"uint", "spline"},      {"uint", "id"},
+        {"uchar", "kind"}};
     EXPECT_EQ(ply.properties, layout);
     for (std::size_t i = 0; i < fires; ++i) {
         EXPECT_EQ(ply.rows[i].at("kind"), 0.0);
         EXPECT_EQ(ply.rows[i].at("density"), 0.0);
         EXPECT_EQ(ply.rows[i].at("x"), double(sim.fire().x[i]));
+        EXPECT_EQ(ply.rows[i].at("pscale"), double(0.5f * scene.render.particle_size.at(sim.time())));
     }
     const SmokeParticles& p = sim.smoke();
     for (std::size_t i = 0; i < puffs; ++i) {
@@ -579,6 +581,10 @@ TEST(SmokePly, FireThenSmokeWithKindAndDensity)
         EXPECT_EQ(row.at("y"), double(p.y[i]));
         EXPECT_EQ(row.at("vy"), double(p.vy[i]));
         EXPECT_EQ(row.at("age"), double(p.age[i]));
+        // A puff's render radius is half its current diameter; its colour the soot's.
+        EXPECT_EQ(row.at("pscale"), double(0.5f * p.size[i]));
+        EXPECT_EQ(row.at("red"), double(scene.smoke.color.x));
+        EXPECT_EQ(row.at("blue"), double(scene.smoke.color.z));
         const std::uint64_t id = (std::uint64_t(row.at("spline")) << 32) | std::uint64_t(row.at("id"));
         EXPECT_EQ(id, p.id[i]);
     }

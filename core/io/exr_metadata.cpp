@@ -1,7 +1,5 @@
 #include "core/io/exr_metadata.h"
 
-#include "core/scene/descriptors.h"
-
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -26,19 +24,6 @@ void fps_rational(double fps, int& numerator, int& denominator)
 }
 
 }  // namespace
-
-std::string scene_hash(const Scene& scene)
-{
-    const std::string text = scene_detail::write_scene(scene).dump();
-    std::uint64_t h = 0xcbf29ce484222325ull;
-    for (const unsigned char c : text) {
-        h ^= c;
-        h *= 0x100000001b3ull;
-    }
-    char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-    return hex;
-}
 
 ExrMetadata exr_metadata(const Scene& scene, const df_camera& camera, int frame)
 {

@@ -5,6 +5,7 @@
 // headers.
 #pragma once
 
+#include "core/io/scene_hash.h"
 #include "core/model/scene.h"
 #include "core/render/camera.h"  // df_camera
 
@@ -23,15 +24,11 @@ struct ExrMetadata {
     int fps_numerator = 24;
     int fps_denominator = 1;
     int frame = 1;                  // 1-based, as in the file name
-    std::string scene_hash;         // 16 hex digits: FNV-1a 64 of the scene as dragonfire writes it
+    std::string scene_hash;         // 16 hex digits (core/io/scene_hash.h)
 };
 
 // The header of frame `frame` seen through `camera` (make_camera at the
 // frame's time).
 ExrMetadata exr_metadata(const Scene& scene, const df_camera& camera, int frame);
-
-// FNV-1a 64 of the scene in dragonfire's own JSON form (every key, defaults
-// included), as 16 hex digits: equal scenes give equal hashes.
-std::string scene_hash(const Scene& scene);
 
 }  // namespace dragonfire::core

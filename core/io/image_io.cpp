@@ -2,6 +2,7 @@
 
 #include "core/io/atomic_file.h"
 #include "core/io/exr_metadata.h"
+#include "core/render/display.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
@@ -170,8 +171,9 @@ bool remove_exr_attribute(std::vector<unsigned char>& exr, std::string_view name
     return true;
 }
 
-// The image is premultiplied emission, where colour may exceed alpha (a glow
-// adds light without covering the background). Straight alpha cannot hold
+// The image is premultiplied scene-linear emission; the display transform
+// (display_tone per colour channel) brings it into [0, 1] first. Colour may
+// exceed alpha (a glow adds light without covering the background). Straight alpha cannot hold
 // that, so the PNG's alpha is max(a, r, g, b): colour / alpha' then stays
 // within [0, 1], and the PNG composited "over" black gives back the linear
 // image exactly (up to 8-bit rounding).
@@ -188,9 +190,10 @@ std::vector<std::uint8_t> png_pixels(const Image& image, const std::optional<glm
     }
     for (std::size_t i = 0; i < pixels; ++i) {
         const float* px = image.rgba.data() + i * 4;
-        const float r = std::min(sanitize(px[0]), 1.0f);
-        const float g = std::min(sanitize(px[1]), 1.0f);
-        const float b = std::min(sanitize(px[2]), 1.0f);
+        // The display transform: scene-linear light toned into [0, 1].
+        const float r = display_tone(sanitize(px[0]));
+        const float g = display_tone(sanitize(px[1]));
+        const float b = display_tone(sanitize(px[2]));
         const float a = std::max({std::min(sanitize(px[3]), 1.0f), r, g, b});
         std::uint8_t* out = bytes.data() + i * 4;
         if (background && px[3] <= 0.0f && r <= 0.0f && g <= 0.0f && b <= 0.0f) {
@@ -239,21 +242,78 @@ void add_exr_metadata(OIIO::ImageSpec& spec, const ExrMetadata& m)
     spec.attribute("worldtocamera", OIIO::TypeMatrix, m.world_to_camera.data());
     spec.attribute("worldtoscreen", OIIO::TypeMatrix, m.world_to_screen.data());
     const int fps[2] = {m.fps_numerator, m.fps_denominator};
-    spec.attribute("FramesPerSecond", OIIO::TypeRational, fps);
+    // OpenEXR's own spelling: OpenImageIO 2.4 would store "FramesPerSecond"
+    // as it is, a name Nuke and Blender do not know.
+    spec.attribute("framesPerSecond", OIIO::TypeRational, fps);
     spec.attribute("dragonfire:frame", m.frame);
     spec.attribute("dragonfire:version", DRAGONFIRE_VERSION);
     spec.attribute("dragonfire:scene_hash", m.scene_hash);
 }
 
+// One EXR channel beyond R G B A: its name (Nuke's layer.channel), its plane
+// in the image and whether it is stored as half (light) or float (data).
+struct ExrPass {
+    const char* name;
+    const float* plane;
+    bool half;
+    bool signed_values;  // motion may be negative; light and data are not
+};
+
+// The passes the image holds (docs/rendering.md "Passes"), in file order.
+std::vector<ExrPass> exr_passes(const Image& image)
+{
+    const std::size_t n = image.pixels();
+    std::vector<ExrPass> passes;
+    if (image.depth.size() == n) passes.push_back({"Z", image.depth.data(), false, false});
+    if (image.emission.size() == 3 * n) {
+        passes.push_back({"emission.R", image.emission.data(), true, false});
+        passes.push_back({"emission.G", image.emission.data() + n, true, false});
+        passes.push_back({"emission.B", image.emission.data() + 2 * n, true, false});
+    }
+    if (image.motion.size() == 2 * n) {
+        passes.push_back({"motion.X", image.motion.data(), false, true});
+        passes.push_back({"motion.Y", image.motion.data() + n, false, true});
+    }
+    if (image.smoke.size() == n) passes.push_back({"smoke.A", image.smoke.data(), true, false});
+    if (image.temperature.size() == n) passes.push_back({"temperature.Y", image.temperature.data(), false, false});
+    return passes;
+}
+
+float exr_value(float v, bool half, bool signed_values)
+{
+    if (!std::isfinite(v)) return 0.0f;
+    if (!signed_values) v = std::max(v, 0.0f);
+    // Clamped to half's range so nothing becomes Inf in the file.
+    return half ? std::clamp(v, -kHalfMax, kHalfMax) : v;
+}
+
 void write_exr(const Image& image, AtomicFile& file, const ExrMetadata* metadata)
 {
     check_image(image, file.target());
-    // The tone-mapped image as is, premultiplied as compositors expect;
-    // clamped to half's range so nothing becomes Inf in the file.
-    std::vector<float> data(image.rgba.size());
-    std::transform(image.rgba.begin(), image.rgba.end(), data.begin(),
-                   [](float v) { return std::min(sanitize(v), kHalfMax); });
-    OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::HALF);
+    // The scene-linear image as is, premultiplied as compositors expect,
+    // then the passes, interleaved per pixel.
+    const std::vector<ExrPass> passes = exr_passes(image);
+    const std::size_t pixels = image.pixels(), channels = 4 + passes.size();
+    std::vector<float> data(pixels * channels);
+    for (std::size_t i = 0; i < pixels; ++i) {
+        float* out = data.data() + i * channels;
+        for (std::size_t c = 0; c < 4; ++c) out[c] = exr_value(image.rgba[i * 4 + c], true, false);
+        for (std::size_t k = 0; k < passes.size(); ++k)
+            out[4 + k] = exr_value(passes[k].plane[i], passes[k].half, passes[k].signed_values);
+    }
+    OIIO::ImageSpec spec(image.width, image.height, static_cast<int>(channels), OIIO::TypeDesc::HALF);
+    spec.channelnames = {"R", "G", "B", "A"};
+    spec.channelformats.assign(4, OIIO::TypeDesc::HALF);
+    for (const ExrPass& pass : passes) {
+        if (std::string_view(pass.name) == "Z") spec.z_channel = static_cast<int>(spec.channelnames.size());
+        spec.channelnames.emplace_back(pass.name);
+        spec.channelformats.push_back(pass.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+    }
+    spec.alpha_channel = 3;
+    // All half: OpenImageIO wants no per-channel formats then.
+    if (std::all_of(spec.channelformats.begin(), spec.channelformats.end(),
+                    [](OIIO::TypeDesc t) { return t == OIIO::TypeDesc::HALF; }))
+        spec.channelformats.clear();
     spec.attribute("oiio:ColorSpace", "Linear");
     spec.attribute("compression", "zip");
     // Rec. 709 primaries and D65 white: the linear RGB the splatter adds up.

@@ -16,15 +16,17 @@ namespace dragonfire::core {
 class AtomicFile;
 struct ExrMetadata;
 
-// 8-bit sRGB PNG. Without a background: straight (unpremultiplied) alpha,
-// transparent where there is no fire. With one: opaque, the fire composited
-// over that linear colour.
+// 8-bit sRGB PNG of the display transform (core/render/display.h) of the
+// scene-linear image. Without a background: straight (unpremultiplied) alpha,
+// transparent where there is no fire. With one: opaque, the toned fire
+// composited over that linear colour.
 void write_png(const Image& image, const std::filesystem::path& file,
                const std::optional<glm::vec3>& background = std::nullopt);
-// Half-float RGBA OpenEXR of the tone-mapped image (values in [0, 1], no
-// transfer curve), premultiplied alpha as compositors expect, Rec. 709
-// primaries. With metadata the header also holds the camera, the frame rate
-// and the frame (core/io/exr_metadata.h).
+// OpenEXR of the scene-linear image (values above 1 allowed, no display
+// transform), premultiplied alpha as compositors expect, Rec. 709 primaries:
+// half-float R G B A plus the image's passes that are present
+// (docs/rendering.md "Passes"). With metadata the header also holds the
+// camera, the frame rate and the frame (core/io/exr_metadata.h).
 void write_exr(const Image& image, const std::filesystem::path& file, const ExrMetadata* metadata = nullptr);
 
 // The same into a file not yet committed, so a frame can stage all its files

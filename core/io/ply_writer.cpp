@@ -1,6 +1,8 @@
 #include "core/io/ply_writer.h"
 
 #include "core/io/atomic_file.h"
+#include "core/render/camera.h"
+#include "core/render/shading.h"
 
 #include <algorithm>
 #include <array>
@@ -14,7 +16,7 @@ namespace dragonfire::core {
 
 namespace {
 
-// Particles converted per chunk: 4096 * 45 bytes = 180 KiB, a size at which
+// Particles converted per chunk: 4096 * 61 bytes = 244 KiB, a size at which
 // write(2) runs at full speed without a large buffer.
 constexpr std::size_t chunk_particles = 4096;
 
@@ -28,7 +30,7 @@ std::uint32_t little_endian_word(std::uint32_t bits)
 
 // One vertex, in the header's order, as little-endian bytes.
 struct Vertex {
-    float values[9];  // x y z temperature age vx vy vz density
+    float values[13];  // x y z temperature age vx vy vz density pscale red green blue
     std::uint64_t id;
     unsigned char kind;
 };
@@ -96,7 +98,7 @@ void check_smoke(const SmokeParticles& smoke, const AtomicFile& file)
 {
     const std::size_t count = smoke.count();
     for (const auto* column : {&smoke.y, &smoke.z, &smoke.temperature, &smoke.age, &smoke.vx, &smoke.vy, &smoke.vz,
-                               &smoke.density}) {
+                               &smoke.density, &smoke.size}) {
         if (column->size() != count) uneven(file, "smoke");
     }
     if (smoke.id.size() != count) uneven(file, "smoke");
@@ -111,7 +113,9 @@ std::string ply_header(std::size_t vertex_count, int frame)
     header += "format binary_little_endian 1.0\n";
     header += "comment dragonfire " DRAGONFIRE_VERSION " frame " + std::to_string(frame) + "\n";
     header += "element vertex " + std::to_string(vertex_count) + "\n";
-    for (const char* property : {"x", "y", "z", "temperature", "age", "vx", "vy", "vz", "density"}) {
+    // pscale: render radius (m); red green blue: the splatter's linear colour.
+    for (const char* property : {"x", "y", "z", "temperature", "age", "vx", "vy", "vz", "density", "pscale", "red",
+                                 "green", "blue"}) {
         header += "property float ";
         header += property;
         header += "\n";
@@ -126,39 +130,61 @@ std::string ply_header(std::size_t vertex_count, int frame)
     return header;
 }
 
-void write_ply(const FireParticles& fire, const SmokeParticles& smoke, int frame, AtomicFile& file)
+PlyLook ply_look(const Scene& scene, double time)
+{
+    PlyLook look;
+    look.render = make_render_params(scene, time);
+    look.smoke_color = scene.smoke.color;
+    return look;
+}
+
+const PlyLook& default_ply_look()
+{
+    static const PlyLook look = ply_look(Scene{}, 0.0);
+    return look;
+}
+
+void write_ply(const FireParticles& fire, const SmokeParticles& smoke, int frame, AtomicFile& file,
+               const PlyLook& look)
 {
     const FireColumns c = check_fire(fire, file);
     check_smoke(smoke, file);
     const std::size_t fires = fire.size(), smokes = smoke.count();
+    // Every fire particle is a billboard of particle_size across; a puff's
+    // diameter is its own size.
+    const float fire_pscale = 0.5f * look.render.particle_size;
+    const glm::vec3 soot = look.smoke_color;
     file.write(ply_header(fires + smokes, frame));
     write_vertices(file, fires, [&](std::size_t i) {
+        const glm::vec3 cd = particle_color(look.render, fire.temperature[i]);
         return Vertex{{fire.x[i], fire.y[i], fire.z[i], fire.temperature[i], fire.age[i], c.moving ? fire.vx[i] : 0.0f,
-                       c.moving ? fire.vy[i] : 0.0f, c.moving ? fire.vz[i] : 0.0f, 0.0f},
+                       c.moving ? fire.vy[i] : 0.0f, c.moving ? fire.vz[i] : 0.0f, 0.0f, fire_pscale, cd.x, cd.y,
+                       cd.z},
                       c.identified ? fire.id[i] : std::uint64_t(i),
                       ply_kind_fire};
     });
     write_vertices(file, smokes, [&](std::size_t i) {
         return Vertex{{smoke.x[i], smoke.y[i], smoke.z[i], smoke.temperature[i], smoke.age[i], smoke.vx[i],
-                       smoke.vy[i], smoke.vz[i], smoke.density[i]},
+                       smoke.vy[i], smoke.vz[i], smoke.density[i], 0.5f * smoke.size[i], soot.x, soot.y, soot.z},
                       smoke.id[i],
                       ply_kind_smoke};
     });
 }
 
-void write_ply(const FireParticles& particles, int frame, AtomicFile& file)
+void write_ply(const FireParticles& particles, int frame, AtomicFile& file, const PlyLook& look)
 {
-    write_ply(particles, SmokeParticles{}, frame, file);
+    write_ply(particles, SmokeParticles{}, frame, file, look);
 }
 
-void write_ply(const FireParticles& fire, const SmokeParticles& smoke, int frame, const std::filesystem::path& file)
+void write_ply(const FireParticles& fire, const SmokeParticles& smoke, int frame, const std::filesystem::path& file,
+               const PlyLook& look)
 {
-    write_atomically(file, [&](AtomicFile& out) { write_ply(fire, smoke, frame, out); });
+    write_atomically(file, [&](AtomicFile& out) { write_ply(fire, smoke, frame, out, look); });
 }
 
-void write_ply(const FireParticles& particles, int frame, const std::filesystem::path& file)
+void write_ply(const FireParticles& particles, int frame, const std::filesystem::path& file, const PlyLook& look)
 {
-    write_ply(particles, SmokeParticles{}, frame, file);
+    write_ply(particles, SmokeParticles{}, frame, file, look);
 }
 
 }  // namespace dragonfire::core

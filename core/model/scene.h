@@ -142,6 +142,7 @@ struct RenderSettings {
     AnimatedFloat blackbody_exposure{0.0f};  // stops: blackbody emission of a particle at T_i is 2^stops, capped at 1
     bool png = true;
     bool exr = false;
+    bool passes = false;  // EXR passes: Z, temperature, motion, emission, smoke (docs/rendering.md "Passes")
 };
 
 // LF02's level-1 flow noise (docs/model.md "Noise levels"): a divergence-free
@@ -185,6 +186,13 @@ struct SmokeSettings {
     glm::vec3 color{0.05f, 0.05f, 0.05f};  // linear RGB a fully opaque puff shows (soot is dark)
 };
 
+// Volume grids (docs/volumes.md): the particles rasterized each frame for
+// `simulate --volumes`; the lattice follows the fire.
+struct VolumeSettings {
+    float voxel_size = 0.01f;  // m, edge of a voxel
+    bool half = false;         // store the VDB's float grids as 16-bit halves
+};
+
 struct Scene {
     std::uint32_t seed = 1;
     int frames = 48;
@@ -199,6 +207,7 @@ struct Scene {
     std::vector<EmitterSettings> emitters;
     std::vector<WindSettings> wind;
     RenderSettings render;
+    VolumeSettings volume;
 };
 
 }  // namespace dragonfire::core

@@ -34,18 +34,29 @@ void accumulate_smoke_depth(const SmokeParticles& smoke, const df_render_params&
     }
 }
 
-void composite_smoke(const std::vector<float>& depth, const glm::vec3& color, Image& image)
+void composite_smoke(const std::vector<float>& depth, const glm::vec3& color, Image& image,
+                     std::vector<float>* coverage)
 {
     const std::size_t pixels = std::min(depth.size(), image.rgba.size() / 4);
+    if (coverage) coverage->assign(image.rgba.size() / 4, 0.0f);
     for (std::size_t i = 0; i < pixels; ++i) {
         if (!(depth[i] > 0.0f)) continue;
         const float a = 1.0f - std::exp(-depth[i]);
+        if (coverage) (*coverage)[i] = a;
         float* px = image.rgba.data() + 4 * i;
         px[0] = color.x * a + px[0] * (1.0f - a);
         px[1] = color.y * a + px[1] * (1.0f - a);
         px[2] = color.z * a + px[2] * (1.0f - a);
         px[3] = a + px[3] * (1.0f - a);
     }
+}
+
+void store_emission(Image& image)
+{
+    const std::size_t pixels = image.rgba.size() / 4;
+    image.emission.resize(pixels * 3);
+    for (std::size_t i = 0; i < pixels; ++i)
+        for (std::size_t c = 0; c < 3; ++c) image.emission[c * pixels + i] = image.rgba[i * 4 + c];
 }
 
 }  // namespace dragonfire::core

@@ -24,7 +24,13 @@ inline constexpr float kSmokeMaxRadiusPx = 96.0f;
 void accumulate_smoke_depth(const SmokeParticles& smoke, const df_render_params& params, std::vector<float>& depth);
 
 // image = smoke over image, per pixel with a = 1 - exp(-tau):
-// C = color a + C (1 - a), A = a + A (1 - a).
-void composite_smoke(const std::vector<float>& depth, const glm::vec3& color, Image& image);
+// C = color a + C (1 - a), A = a + A (1 - a). With coverage, a per pixel is
+// stored there too (the EXR's smoke.A; resized here).
+void composite_smoke(const std::vector<float>& depth, const glm::vec3& color, Image& image,
+                     std::vector<float>* coverage = nullptr);
+
+// The image's colour as the emission pass (Image::emission, three planes):
+// the fire's linear light before smoke is composited over it.
+void store_emission(Image& image);
 
 }  // namespace dragonfire::core

@@ -556,6 +556,21 @@ const Table& smoke_table()
     return table;
 }
 
+// Volume grids (docs/volumes.md). The voxel count, which depends on where the
+// fire goes, is bounded per frame (kMaxVolumeVoxels, core/render/volume_grid.h).
+using VO = VolumeSettings;
+const Field kVolumeFields[] = {
+    number<&VO::voxel_size>("voxel_size", above(0.0, 10.0, "metres"))
+        .about("", "m", "edge of a voxel of the `--volumes` grids; the grid covers the frame's fire and smoke"),
+    flag<&VO::half>("half").about("", "", "store the VDB's float grids as 16-bit half floats (half the file size)"),
+};
+
+const Table& volume_table()
+{
+    static const Table table("volume", kVolumeFields, &prototype<VolumeSettings>);
+    return table;
+}
+
 using R = RenderSettings;
 constexpr std::string_view kColorModes[] = {"ramp", "blackbody"};
 const Field* render_fields()
@@ -586,10 +601,14 @@ const Field* render_fields()
                    "Planck radiance relative to Ti; `exposure` then scales the accumulated sum before the tone curve"),
         flag<&R::png>("png").about("", "", "write `frames/frame.NNNN.png`"),
         flag<&R::exr>("exr").about("", "", "write `frames/frame.NNNN.exr`"),
+        flag<&R::passes>("passes")
+            .about("", "",
+                   "the EXR also holds the passes `Z` (m), `temperature.Y` (K), `motion.X`/`motion.Y` (pixels per "
+                   "frame), `emission.R/G/B` and `smoke.A` (docs/rendering.md \"Passes\"); off: R G B A only"),
     };
     return fields;
 }
-constexpr std::size_t kRenderFieldCount = 13;
+constexpr std::size_t kRenderFieldCount = 14;
 
 const Table& table_of(std::string_view name);
 
@@ -616,10 +635,11 @@ const Field* scene_fields()
             .is_required(),
         objects<&Scene::wind>("wind", table_of("wind[i]"), 0, 64, "wind field objects").about("", "", "wind fields"),
         object<&Scene::render>("render", table_of("render")).about("", "", "image output"),
+        object<&Scene::volume>("volume", volume_table()).about("", "", "volume grids written by `--volumes`"),
     };
     return fields;
 }
-constexpr std::size_t kSceneFieldCount = 13;
+constexpr std::size_t kSceneFieldCount = 14;
 
 const Table& table_of(std::string_view name)
 {
@@ -687,7 +707,8 @@ std::vector<const Table*> all_tables()
     return {&scene_table(),        &table_of("dynamics"), &table_of("spline"), &table_of("separation"),
             &table_of("fire"),     &noise_table(),        &flow_noise_table(),    &turbulence_table(),
             &smoke_table(),
-            &table_of("emitters[i]"), &table_of("wind[i]"), &table_of("render"), &camera_table()};
+            &table_of("emitters[i]"), &table_of("wind[i]"), &table_of("render"), &camera_table(),
+            &volume_table()};
 }
 
 void read_object(Checker& c, const Json& v, const std::string& path, const Table& table, void* object)

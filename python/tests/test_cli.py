@@ -16,15 +16,16 @@ PLY_TYPES = {"float": "<f4", "uint": "<u4", "uchar": "u1"}
 
 
 def read_ply(path: pathlib.Path) -> dict[str, np.ndarray]:
-    """The CLI's binary PLY (core/io/ply_writer.cpp): 9 float32 properties (the 8 above, then density),
-    uint32 spline and id, uchar kind (0 fire, 1 smoke)."""
+    """The CLI's binary PLY (core/io/ply_writer.cpp): 13 float32 properties (the 8 above, then density,
+    pscale, red, green, blue), uint32 spline and id, uchar kind (0 fire, 1 smoke)."""
     data = path.read_bytes()
     end = data.index(b"end_header\n") + len(b"end_header\n")
     header = data[:end].decode("ascii").splitlines()
     assert "format binary_little_endian 1.0" in header
     count = int(next(line for line in header if line.startswith("element vertex")).split()[2])
     properties = [tuple(line.split()[1:3]) for line in header if line.startswith("property ")]
-    assert properties == ([("float", name) for name in PLY_FIELDS + ("density",)] +
+    floats = PLY_FIELDS + ("density", "pscale", "red", "green", "blue")
+    assert properties == ([("float", name) for name in floats] +
                           [("uint", "spline"), ("uint", "id"), ("uchar", "kind")])
     dtype = np.dtype([(name, PLY_TYPES[kind]) for kind, name in properties])
     table = np.frombuffer(data, dtype=dtype, offset=end, count=count)
