@@ -2,6 +2,7 @@
 
 #include "backends/registry.h"
 #include "core/api/scene_data.h"
+#include "core/io/checkpoint.h"
 #include "core/io/frame_writer.h"
 #include "core/render/image.h"
 #include "core/sim/backend.h"
@@ -14,6 +15,7 @@
 #include <filesystem>
 #include <map>
 #include <new>
+#include <span>
 #include <stdexcept>
 
 namespace dragonfire {
@@ -190,6 +192,25 @@ void Simulation::write_frame(const std::string& out_dir, const FrameOutputs& out
         throw;
     } catch (const std::exception& error) {
         throw Error(Error::Kind::io, error.what());
+    }
+}
+
+std::vector<std::uint8_t> Simulation::save_state() const
+{
+    const std::vector<std::byte> bytes = core::checkpoint_bytes(*data_->simulation);
+    std::vector<std::uint8_t> state(bytes.size());
+    std::memcpy(state.data(), bytes.data(), bytes.size());
+    return state;
+}
+
+void Simulation::set_fire_particles(bool on) { data_->simulation->set_fire_particles(on); }
+
+void Simulation::restore_state(const std::vector<std::uint8_t>& state)
+{
+    try {
+        core::restore_checkpoint_bytes(std::as_bytes(std::span<const std::uint8_t>(state)), *data_->simulation);
+    } catch (const core::CheckpointError& error) {
+        throw Error(Error::Kind::io, std::string("restore_state: ") + error.what());
     }
 }
 

@@ -159,11 +159,23 @@ UniqueFd AtomicFile::release_descriptor()
     return std::move(file_);
 }
 
-void write_atomically(const std::filesystem::path& target, const std::function<void(AtomicFile&)>& write)
+void write_atomically(const std::filesystem::path& target, const std::function<void(AtomicFile&)>& write,
+                      Durability durability)
 {
     AtomicFile file(target);
     write(file);
-    file.commit();
+    if (durability == Durability::at_end) {
+        file.defer_sync();
+        file.rename_into_place();
+    } else {
+        file.commit();
+    }
+}
+
+void sync_file_system(const std::filesystem::path& folder)
+{
+    const UniqueFd fd(::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC));
+    if (!fd || ::syncfs(fd.get()) != 0) fail("write", folder, errno);
 }
 
 void write_file_atomically(const std::filesystem::path& target, std::string_view bytes)

@@ -57,6 +57,9 @@ public:
     // fsyncs the content. A frame syncs all its files before renaming any,
     // so a full disk (often reported only here) fails before anything moves.
     void sync();
+    // Leaves the content's fsync to a later sync_file_system()
+    // (Durability::at_end): rename_into_place() then renames at once.
+    void defer_sync() { synced_ = true; }
     // sync() if not done, then renames the temporary over the target. The
     // new name is durable only once the folder is synced.
     void rename_into_place();
@@ -79,9 +82,22 @@ private:
     bool committed_ = false;
 };
 
+// When a file's bytes are made durable: before its rename (every frame's
+// outputs), or once at the end of the run by sync_file_system (the skeleton
+// pass, whose small files would otherwise cost three fsyncs a frame). Either
+// way a kill leaves each file whole or absent; only a power loss before the
+// final sync can lose or cut a deferred one (its checksum then refuses it).
+enum class Durability { each_file, at_end };
+
 // Calls write(file) on a new AtomicFile for target, then commits it. On any
 // exception the temporary is removed and the exception propagates.
-void write_atomically(const std::filesystem::path& target, const std::function<void(AtomicFile&)>& write);
+void write_atomically(const std::filesystem::path& target, const std::function<void(AtomicFile&)>& write,
+                      Durability durability = Durability::each_file);
+
+// syncfs(2): writes out everything of the file system holding `folder`, the
+// files written with Durability::at_end included. Throws std::runtime_error
+// naming the folder and the system's reason (a full disk, an I/O error).
+void sync_file_system(const std::filesystem::path& folder);
 
 // Convenience: the whole of bytes as target's content.
 void write_file_atomically(const std::filesystem::path& target, std::string_view bytes);

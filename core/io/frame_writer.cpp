@@ -3,6 +3,7 @@
 #include "core/io/exr_metadata.h"
 #include "core/io/image_io.h"
 #include "core/io/ply_writer.h"
+#include "core/io/vdb_writer.h"
 #include "core/render/camera.h"
 
 #include <algorithm>
@@ -82,15 +83,21 @@ private:
 
 }  // namespace
 
-FrameWriter::FrameWriter(std::filesystem::path out, FrameFileKinds kinds, std::optional<glm::vec3> background)
+FrameWriter::FrameWriter(std::filesystem::path out, FrameFileKinds kinds, std::optional<glm::vec3> background,
+                         bool resume)
     : layout_(std::move(out)), kinds_(kinds), background_(background)
 {
     create_folder(layout_.root());
     lock_.emplace(layout_.root());
     if (kinds_.images()) create_folder(layout_.frames_dir());
     if (kinds_.particles) create_folder(layout_.particles_dir());
+    if (kinds_.volumes) create_folder(layout_.volumes_dir());
     stale_removed_ = layout_.remove_stale_temporaries();
-    stats_.emplace(layout_.stats_file());
+    if (resume) {
+        stats_.emplace(layout_.stats_file(), StatsLog::KeepCompleteLines{});
+    } else {
+        stats_.emplace(layout_.stats_file());
+    }
 }
 
 const FrameStats& FrameWriter::write(Simulation& simulation, Image& image, int frame, StatsLineExtras& extras)
@@ -116,8 +123,28 @@ const FrameStats& FrameWriter::write(Simulation& simulation, Image& image, int f
         }
         if (kinds_.particles) {
             const Clock::time_point write_start = Clock::now();
-            write_ply(simulation.fire(), simulation.smoke(), frame, files.stage(layout_.particle_file(frame)));
+            write_ply(simulation.fire(), simulation.smoke(), frame, files.stage(layout_.particle_file(frame)),
+                      ply_look(simulation.scene(), simulation.time()));
             extras.timings_ms.emplace_back("write_particles", milliseconds_since(write_start));
+        }
+        if (kinds_.volumes) {
+            if (volume_backend_ == nullptr)
+                throw std::runtime_error("volumes asked for without a backend to rasterize them (FrameWriter::use_backend)");
+            const Scene& scene = simulation.scene();
+            const Clock::time_point raster_start = Clock::now();
+            const df_volume_params params =
+                volume_params(scene, simulation.time(), simulation.fire(), simulation.smoke());
+            volume_backend_->rasterize(simulation.fire(), simulation.smoke(), params, volume_);
+            extras.timings_ms.emplace_back("rasterize", milliseconds_since(raster_start));
+            const Clock::time_point write_start = Clock::now();
+            VdbFrameInfo info;
+            info.frame = frame;
+            info.fps = scene.fps;
+            info.scene_hash = scene_hash(scene);
+            info.half = scene.volume.half;
+            info.ambient_temperature = params.ambient_temperature;
+            write_vdb(volume_, info, files.stage(layout_.volume_file(frame)));
+            extras.timings_ms.emplace_back("write_volumes", milliseconds_since(write_start));
         }
         files.commit();
         stats_->append(format_stats_line(simulation.stats(), extras));

@@ -8,12 +8,14 @@
 #include "core/io/output_layout.h"
 #include "core/io/stats_writer.h"
 #include "core/render/image.h"
+#include "core/render/volume_grid.h"
 #include "core/sim/simulation.h"
 
 #include <glm/vec3.hpp>
 
 #include <filesystem>
 #include <optional>
+#include <string>
 #include <vector>
 
 namespace dragonfire::core {
@@ -22,6 +24,7 @@ struct FrameFileKinds {
     bool png = false;
     bool exr = false;
     bool particles = false;
+    bool volumes = false;  // volumes/fire.NNNN.vdb (needs use_backend)
     bool images() const { return png || exr; }
     bool operator==(const FrameFileKinds&) const = default;
 };
@@ -32,7 +35,10 @@ public:
     // lifetime, creates the folders the kinds need, removes the temporaries
     // killed runs left there, and starts stats.jsonl afresh. Throws
     // std::runtime_error naming the folder or file that cannot be made.
-    FrameWriter(std::filesystem::path out, FrameFileKinds kinds, std::optional<glm::vec3> background);
+    // Resuming keeps stats.jsonl's complete lines instead (kept_stats_lines)
+    // and appends after them.
+    FrameWriter(std::filesystem::path out, FrameFileKinds kinds, std::optional<glm::vec3> background,
+                bool resume = false);
 
     // Renders the simulation's current frame into image when images are
     // asked for, then writes frame number `frame` (1-based). Adds the phases
@@ -40,9 +46,19 @@ public:
     // exception propagates.
     const FrameStats& write(Simulation& simulation, Image& image, int frame, StatsLineExtras& extras);
 
+    // The backend that rasterizes the volumes (kinds.volumes); it must
+    // outlive the writer.
+    void use_backend(Backend& backend) { volume_backend_ = &backend; }
+
+    // stats.jsonl lines without their fsync, left to a sync_file_system() at
+    // the end of the run (the skeleton pass writes no other frame files).
+    void defer_stats_sync() { stats_->defer_sync(); }
+
     const OutputLayout& layout() const { return layout_; }
     const FrameFileKinds& kinds() const { return kinds_; }
     std::size_t stale_temporaries_removed() const { return stale_removed_; }
+    // stats.jsonl's lines from before this writer (resume only).
+    const std::vector<std::string>& kept_stats_lines() const { return stats_->kept_lines(); }
 
 private:
     OutputLayout layout_;
@@ -51,6 +67,8 @@ private:
     std::optional<OutputFolderLock> lock_;
     std::size_t stale_removed_ = 0;
     std::optional<StatsLog> stats_;
+    Backend* volume_backend_ = nullptr;
+    VolumeGrid volume_;  // reused every frame
 };
 
 }  // namespace dragonfire::core

@@ -29,10 +29,25 @@ std::filesystem::path OutputLayout::particle_file(int frame) const
     return particles_dir() / ("particles." + padded(frame) + ".ply");
 }
 
+std::filesystem::path OutputLayout::volume_file(int frame) const
+{
+    return volumes_dir() / ("fire." + padded(frame) + ".vdb");
+}
+
+std::filesystem::path OutputLayout::checkpoint_file(int frame) const
+{
+    return checkpoints_dir() / ("state." + padded(frame) + ".dfstate");
+}
+
+std::filesystem::path OutputLayout::skeleton_file(int frame) const
+{
+    return skeleton_dir() / ("skeleton." + padded(frame) + ".dfstate");
+}
+
 std::size_t OutputLayout::remove_stale_temporaries() const
 {
     std::size_t removed = 0;
-    for (const std::filesystem::path& folder : {root_, frames_dir(), particles_dir()}) {
+    for (const std::filesystem::path& folder : {root_, frames_dir(), particles_dir(), checkpoints_dir(), volumes_dir()}) {
         removed += dragonfire::core::remove_stale_temporaries(folder);
     }
     return removed;

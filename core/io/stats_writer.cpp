@@ -6,9 +6,11 @@
 #include <charconv>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
+#include <fcntl.h>
 #include <unistd.h>
 
 namespace dragonfire::core {
@@ -72,6 +74,39 @@ StatsLog::StatsLog(std::filesystem::path file) : file_(std::move(file))
     fd_ = empty.release_descriptor();
 }
 
+StatsLog::StatsLog(std::filesystem::path file, KeepCompleteLines) : file_(std::move(file))
+{
+    // Never through a symlink, as a fresh log; no file yet is a fresh log.
+    UniqueFd fd(::open(file_.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC));
+    if (!fd && errno == ENOENT) {
+        *this = StatsLog(file_);
+        return;
+    }
+    if (!fd) throw std::runtime_error("cannot open " + file_.string() + ": " + std::strerror(errno));
+    std::string text;
+    char buffer[65536];
+    for (;;) {
+        const ssize_t got = ::read(fd.get(), buffer, sizeof buffer);
+        if (got > 0) {
+            text.append(buffer, static_cast<std::size_t>(got));
+        } else if (got == 0) {
+            break;
+        } else if (errno != EINTR) {
+            throw std::runtime_error("cannot read " + file_.string() + ": " + std::strerror(errno));
+        }
+    }
+    const std::size_t complete = text.rfind('\n') == std::string::npos ? 0 : text.rfind('\n') + 1;
+    if (complete != text.size()) {  // a torn last line: cut it
+        if (::ftruncate(fd.get(), static_cast<off_t>(complete)) != 0 || ::fsync(fd.get()) != 0)
+            throw std::runtime_error("cannot cut the torn last line of " + file_.string() + ": " + std::strerror(errno));
+    }
+    if (::lseek(fd.get(), static_cast<off_t>(complete), SEEK_SET) < 0)
+        throw std::runtime_error("cannot seek in " + file_.string() + ": " + std::strerror(errno));
+    kept_ = complete_stats_lines(std::string_view(text).substr(0, complete));
+    size_ = complete;
+    fd_ = std::move(fd);
+}
+
 void StatsLog::append(std::string_view line)
 {
     std::string whole(line);
@@ -86,7 +121,7 @@ void StatsLog::append(std::string_view line)
             error = written == 0 ? ENOSPC : errno;
         }
     }
-    if (error == 0 && ::fsync(fd_.get()) != 0) error = errno;
+    if (error == 0 && !deferred_ && ::fsync(fd_.get()) != 0) error = errno;
     if (error != 0) {
         // No torn line is left behind; the write position follows the size.
         const off_t complete = static_cast<off_t>(size_);
@@ -104,6 +139,18 @@ std::vector<std::string> complete_stats_lines(std::string_view text)
         lines.emplace_back(text.substr(begin, end - begin));
     }
     return lines;
+}
+
+std::optional<int> last_stats_frame(const std::vector<std::string>& lines, const std::filesystem::path& file)
+{
+    if (lines.empty()) return std::nullopt;
+    const nlohmann::json line = nlohmann::json::parse(lines.back(), nullptr, false);
+    if (line.is_object() && line.contains("frame") && line["frame"].is_number_integer()) {
+        const auto frame = line["frame"].get<long long>();
+        if (frame >= 1 && frame <= std::numeric_limits<int>::max()) return static_cast<int>(frame);
+    }
+    throw std::runtime_error(file.string() + ": its last line is not a frame's stats line (line " +
+                             std::to_string(lines.size()) + ")");
 }
 
 }  // namespace dragonfire::core

@@ -114,10 +114,17 @@ void Simulation::render(Image& image)
 {
     const auto start = Clock::now();
     const df_render_params params = make_render_params(scene_, time());
+    image.request.passes = scene_.render.passes;
+    image.request.frame_time = static_cast<float>(1.0 / scene_.fps);
     backend_.splat(fire_, params, image);
+    // The host's passes (render.passes): the fire before smoke, smoke's coverage.
+    const bool passes = scene_.render.passes;
+    if (passes) store_emission(image);
     if (scene_.smoke.enabled) {  // soot absorbs over the fire, on the host for every backend
         accumulate_smoke_depth(smoke_.particles(), params, smoke_depth_);
-        composite_smoke(smoke_depth_, scene_.smoke.color, image);
+        composite_smoke(smoke_depth_, scene_.smoke.color, image, passes ? &image.smoke : nullptr);
+    } else if (passes) {
+        image.smoke.assign(image.pixels(), 0.0f);
     }
     stats_.timings_ms.emplace_back("render", ms_since(start));
     stats_.transfer_bytes += backend_.take_transfer_bytes();
@@ -644,9 +651,16 @@ void drop_fire_records(std::vector<df_fire_spline>& records, std::vector<float>&
 // Step 5: arc tables and age maps in the core, particles on the backend. The
 // previous frame's records stay in fire_splines_/tables_ (before this frame's)
 // for velocities; older ones are dropped.
-void Simulation::generate_fire(double)
+void Simulation::generate_fire(double t)
 {
     auto phase = Clock::now();
+    if (!fire_particles_) {
+        // Skeleton only: no records either (restoring rebuilds them), just
+        // the arc lengths the stats report (flame_length).
+        skeleton_lengths(t);
+        stats_.timings_ms.emplace_back("tables", ms_since(phase));
+        return;
+    }
     const df_u32 previous = static_cast<df_u32>(frames_done_) - 1u;
     std::size_t stale = 0;
     while (stale < fire_splines_.size() && fire_splines_[stale].step != previous) ++stale;
@@ -663,6 +677,20 @@ void Simulation::generate_fire(double)
     request.profiles = profiles_;
     backend_.generate_fire(request, fire_);
     stats_.timings_ms.emplace_back("fire", ms_since(phase));
+}
+
+void Simulation::skeleton_lengths(double t)
+{
+    fire_splines_.clear();
+    tables_.clear();
+    fire_.resize(0);
+    lengths_.assign(splines_.size(), 0.0f);
+    tables_.resize(kFireRecordFloats);  // one table's room, reused
+    const float tension = scene_.spline.tension.at(t);
+    for (std::size_t si = 0; si < attached_count_; ++si)  // the stats read the attached ones only
+        if (splines_[si].segment_count() > 0)
+            lengths_[si] = build_arc_table(splines_[si], tension, scene_.spline.sampling, scratch_, tables_.data());
+    tables_.clear();
 }
 
 void Simulation::collect_stats(double t)
@@ -715,6 +743,149 @@ void Simulation::collect_stats(double t)
         }
         st.fire_centroid[axis] = float(total / double(n));
     }
+}
+
+// Saved state ------------------------------------------------------------------
+// What step() reads from the frames before: the skeleton, the emitters'
+// separation clocks and counters, the id counter and the smoke. Random numbers
+// are keyed by ids and counters (kernels/df_rng.h), so there is no generator
+// to save. The last frame's fire records (which the next frame's coherent
+// particles and velocities link to) are a pure function of the scene, the
+// frame and the skeleton, so restoring rebuilds them rather than storing
+// about a megabyte of tables. The flat buffers, scratch, fire_ and stats_ are
+// rebuilt by every step; profiles_ comes from the scene.
+namespace {
+
+void save_spline(StateWriter& out, const Spline& s)
+{
+    out.value(s.id);
+    out.value(s.particle_family);
+    out.value(static_cast<std::int32_t>(s.emitter));
+    out.value(static_cast<std::uint8_t>(s.separated));
+    out.value(s.plume_time_left);
+    out.value(s.next_point_id);
+    out.value(static_cast<std::uint64_t>(s.points.size()));
+    for (const SplinePoint& p : s.points) {
+        for (int c = 0; c < 3; ++c) out.value(p.position[c]);
+        for (int c = 0; c < 3; ++c) out.value(p.velocity[c]);
+        out.value(p.temperature);
+        out.value(p.age);
+        out.value(static_cast<std::uint8_t>(p.end_point));
+        out.value(p.id);
+    }
+}
+
+bool read_flag(StateReader& in)
+{
+    const auto flag = in.value<std::uint8_t>();
+    if (flag > 1) throw StateError("a flag that is neither 0 nor 1");
+    return flag == 1;
+}
+
+Spline restore_spline(StateReader& in, std::size_t emitters)
+{
+    Spline s;
+    s.id = in.value<std::uint32_t>();
+    s.particle_family = in.value<std::uint32_t>();
+    s.emitter = in.value<std::int32_t>();
+    if (s.emitter < 0 || std::size_t(s.emitter) >= emitters) throw StateError("a spline of an emitter the scene lacks");
+    s.separated = read_flag(in);
+    s.plume_time_left = in.value<float>();
+    s.next_point_id = in.value<std::uint32_t>();
+    constexpr std::size_t kPointBytes = 8 * 4 + 1 + 4;
+    s.points.resize(in.count(kPointBytes));
+    for (SplinePoint& p : s.points) {
+        for (int c = 0; c < 3; ++c) p.position[c] = in.value<float>();
+        for (int c = 0; c < 3; ++c) p.velocity[c] = in.value<float>();
+        p.temperature = in.value<float>();
+        p.age = in.value<float>();
+        p.end_point = read_flag(in);
+        p.id = in.value<std::uint32_t>();
+    }
+    return s;
+}
+
+}  // namespace
+
+void Simulation::save_state(std::vector<std::byte>& bytes) const
+{
+    StateWriter out(bytes);
+    out.value(static_cast<std::int32_t>(frames_done_));
+    out.value(next_spline_id_);
+    out.value(static_cast<std::uint64_t>(attached_count_));
+    out.value(static_cast<std::int32_t>(separations_this_frame_));  // the last frame's, for its stats
+    out.value(static_cast<std::uint64_t>(splines_.size()));
+    for (const Spline& s : splines_) save_spline(out, s);
+    std::vector<std::int32_t> slots(emitter_slot_.begin(), emitter_slot_.end());
+    out.vector(slots);
+    out.vector(separation_clock_);
+    out.vector(separation_tests_);
+    out.vector(mean_speed_);
+    smoke_.save_state(out);
+}
+
+void Simulation::restore_state(std::span<const std::byte> state)
+{
+    StateReader in(state);
+    const std::int32_t frames_done = in.value<std::int32_t>();
+    if (frames_done < 0) throw StateError("a negative frame count");
+    const std::uint32_t next_spline_id = in.value<std::uint32_t>();
+    if (in.value<std::uint64_t>() != attached_count_)
+        throw StateError("another number of attached splines than the scene's emitters make");
+    const std::int32_t separations = in.value<std::int32_t>();
+    std::vector<Spline> splines(in.count(1));
+    for (Spline& s : splines) s = restore_spline(in, scene_.emitters.size());
+    if (splines.size() < attached_count_) throw StateError("fewer splines than the scene's emitters make");
+    std::vector<std::int32_t> slots;
+    std::vector<double> clocks;
+    std::vector<std::uint32_t> tests;
+    std::vector<float> speeds;
+    in.vector(slots);
+    in.vector(clocks);
+    in.vector(tests);
+    in.vector(speeds);
+    for (std::size_t n : {slots.size(), clocks.size(), tests.size(), speeds.size()})
+        if (n != attached_count_) throw StateError("per-spline lists of another length than the attached splines");
+    SmokeSystem smoke;
+    smoke.restore_state(in);
+    in.expect_end();
+
+    frames_done_ = frames_done;
+    next_spline_id_ = next_spline_id;
+    splines_ = std::move(splines);
+    emitter_slot_.assign(slots.begin(), slots.end());
+    separation_clock_ = std::move(clocks);
+    separation_tests_ = std::move(tests);
+    mean_speed_ = std::move(speeds);
+    smoke_ = std::move(smoke);
+    fire_splines_.clear();
+    tables_.clear();
+    lengths_.assign(splines_.size(), 0.0f);
+    if (frames_done_ > 0)  // the records generate_fire left, from the same skeleton
+        append_fire_frame(scene_, frames_done_ - 1, splines_, fire_splines_, tables_, scratch_, lengths_.data());
+    separations_this_frame_ = separations;
+    fire_.resize(0);
+    stats_ = FrameStats{};
+}
+
+void Simulation::restore_frame(std::span<const std::byte> previous, std::span<const std::byte> current)
+{
+    // Frame N - 1's fire records, rebuilt from its skeleton, are what frame
+    // N's coherent particles and velocities link to.
+    Simulation before(scene_, backend_);
+    if (!previous.empty()) before.restore_state(previous);
+    StateReader peek(current);
+    if (peek.value<std::int32_t>() != before.frames_done_ + 1)
+        throw StateError("the two states are not of consecutive frames");
+    restore_state(current);
+    fire_splines_ = std::move(before.fire_splines_);
+    tables_ = std::move(before.tables_);
+    backend_.take_transfer_bytes();  // count this frame's traffic only
+    --frames_done_;  // generate_fire makes the frame being finished, as in step()
+    generate_fire(time());
+    ++frames_done_;
+    collect_stats(time());
+    stats_.transfer_bytes = backend_.take_transfer_bytes();
 }
 
 }  // namespace dragonfire::core

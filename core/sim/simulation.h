@@ -10,10 +10,13 @@
 #include "core/model/scene.h"
 #include "core/model/spline.h"
 #include "core/sim/smoke.h"
+#include "core/sim/state_bytes.h"
 
 #include <glm/vec3.hpp>
 
+#include <cstddef>
 #include <cstdint>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -56,6 +59,24 @@ public:
     const FrameStats& stats() const { return stats_; }
     const std::vector<Spline>& splines() const { return splines_; }
 
+    // The whole state the next step() reads, as little-endian bytes
+    // (docs/checkpoints.md "Payload"); appended to out. A simulation of the
+    // same scene that restores it continues bit for bit as this one would.
+    // restore_state throws StateError (nothing changed) on a malformed state
+    // or one of another emitter layout. fire() stays empty until the next step.
+    void save_state(std::vector<std::byte>& out) const;
+    void restore_state(std::span<const std::byte> state);
+
+    // Skeleton only (simulate --skeleton-only): steps make no fire particles,
+    // so fire() stays empty; skeleton, smoke and saved state are as with them.
+    void set_fire_particles(bool on) { fire_particles_ = on; }
+    // Frame N from the skeleton cache (dragonfire render --skeleton): restores
+    // `current`, the state after frame N, and makes frame N's fire particles
+    // and stats as step() made them, linking to `previous`, the state after
+    // frame N - 1 (empty for frame 1). Throws StateError as restore_state, or
+    // when the two are not of consecutive frames.
+    void restore_frame(std::span<const std::byte> previous, std::span<const std::byte> current);
+
 private:
     double frame_dt() const;
     glm::vec3 emitter_velocity(const EmitterSettings& emitter, double t) const;
@@ -64,6 +85,7 @@ private:
     void resample(double t);
     void separate_and_retire(double t);
     void generate_fire(double t);
+    void skeleton_lengths(double t);
     void collect_stats(double t);
 
     Scene scene_;
@@ -81,6 +103,7 @@ private:
     std::vector<float> mean_speed_;
     std::vector<float> lengths_;  // per spline, arc length from this frame's table
     int separations_this_frame_ = 0;
+    bool fire_particles_ = true;
     ResampleScratch scratch_;
 
     // Flat buffers reused every frame (no per-step allocation once warm).

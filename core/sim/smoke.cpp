@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <utility>
 
 namespace dragonfire::core {
 namespace {
@@ -228,6 +229,29 @@ void SmokeSystem::emit(const Scene& scene, int frame, double t, std::span<const 
             update_look(p, i, growth);
         }
     }
+}
+
+// winds_ is per-step scratch; the puffs, the birth debt and the serial
+// counter are the state.
+void SmokeSystem::save_state(StateWriter& out) const
+{
+    SmokeParticles& p = const_cast<SmokeParticles&>(particles_);  // columns() is not const; only read here
+    for (const std::vector<float>* column : p.columns()) out.vector(*column);
+    out.vector(p.id);
+    out.value(births_owed_);
+    out.value(born_);
+}
+
+void SmokeSystem::restore_state(StateReader& in)
+{
+    SmokeParticles p;
+    for (std::vector<float>* column : p.columns()) in.vector(*column);
+    in.vector(p.id);
+    for (const std::vector<float>* column : p.columns())
+        if (column->size() != p.id.size()) throw StateError("smoke columns of different lengths");
+    births_owed_ = in.value<double>();
+    born_ = in.value<std::uint64_t>();
+    particles_ = std::move(p);
 }
 
 }  // namespace dragonfire::core

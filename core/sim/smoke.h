@@ -8,6 +8,7 @@
 #include "core/model/scene.h"
 #include "core/model/smoke_particles.h"
 #include "core/model/spline.h"
+#include "core/sim/state_bytes.h"
 #include "kernels/df_types.h"
 
 #include <cstddef>
@@ -45,6 +46,11 @@ public:
     void step(const Scene& scene, int frame, std::span<const Spline> splines, std::size_t attached);
 
     const SmokeParticles& particles() const { return particles_; }
+
+    // Every member the next step reads (checkpoints); restore_state throws
+    // StateError on a malformed state.
+    void save_state(StateWriter& out) const;
+    void restore_state(StateReader& in);
 
 private:
     void advance(const Scene& scene, double t);

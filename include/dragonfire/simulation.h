@@ -142,6 +142,21 @@ public:
     // kind io when a file cannot be written.
     void write_frame(const std::string& out_dir, const FrameOutputs& outputs = {});
 
+    // Checkpoints (docs/checkpoints.md): the whole state after the current
+    // frame as the bytes of a .dfstate file, and back. A Simulation of the
+    // same scene and seed that restores them continues bit for bit as this one
+    // would (fire() is empty until its next step()). restore_state throws Error
+    // of kind io, and changes nothing, for damaged bytes or a state of another
+    // dragonfire version, scene or seed.
+    std::vector<std::uint8_t> save_state() const;
+    void restore_state(const std::vector<std::uint8_t>& state);
+
+    // Off: the next steps make no fire particles (fire() stays empty), most
+    // of a step's cost; the skeleton, the smoke, save_state() and the stats
+    // other than fire_particles are as with them (`simulate --skeleton-only`,
+    // a farm's skeleton pass). On by default.
+    void set_fire_particles(bool on);
+
 private:
     std::unique_ptr<detail::SimulationData> data_;
 };
