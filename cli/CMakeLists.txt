@@ -3,9 +3,12 @@
 add_library(dragonfire_cli_commands STATIC
   devices_command.cpp
   diagnostics.cpp
+  farm_command.cpp
+  frame_run.cpp
   frame_range.cpp
   interrupt.cpp
   progress.cpp
+  render_command.cpp
   scene_loading.cpp
   schema_command.cpp
   simulate_command.cpp

@@ -27,9 +27,9 @@ namespace {
 
 using namespace dragonfire::cli;
 
-const std::vector<std::string> kCommands = {"simulate", "validate", "devices", "schema"};
+const std::vector<std::string> kCommands = {"simulate", "render", "validate", "devices", "schema", "farm"};
 const std::vector<std::string> kTopLevelOptions = {"--help", "--version"};
-constexpr const char* kExpectedCommand = "expected simulate, validate, schema or devices";
+constexpr const char* kExpectedCommand = "expected simulate, render, validate, schema, devices or farm";
 
 // An argument error: exit 2, one line ending with where help is.
 struct ArgumentError {
@@ -56,7 +56,8 @@ std::string suggestion_for(std::string_view typed, const std::vector<std::string
 // them: CLI11's own conversion takes 0024 as octal and 0x10 as hex.
 struct SimulateArguments {
     SimulateOptions options;
-    std::string frames, frame_range, seed, threads = "0";
+    std::string frames, frame_range, seed, threads = "0", checkpoint_every;
+    CLI::Option* checkpoint_every_option = nullptr;
     CLI::Option* frames_option = nullptr;
     CLI::Option* frame_range_option = nullptr;
     CLI::Option* seed_option = nullptr;
@@ -67,6 +68,36 @@ std::string threads_expectation()
     const std::string limit = std::to_string(dragonfire::core::max_threads());
     return "an integer from 0 to " + limit + "; 0 takes every hardware thread, " + limit +
            " is 4 x the hardware threads, at most 1024";
+}
+
+// The options simulate and render share: backend, seed, threads, what to write, what to print.
+void add_frame_options(CLI::App* command, SimulateArguments& args)
+{
+    SimulateOptions& options = args.options;
+    command->add_option("--backend", options.backend,
+                         "serial, openmp, opencl, or auto: the fastest compiled-in backend that starts")
+        ->capture_default_str()
+        ->type_name("NAME");
+    command->add_option("--device", options.device, "OpenCL device: index or name substring (opencl only)")
+        ->type_name("I");
+    args.seed_option =
+        command->add_option("--seed", args.seed, "Random seed, decimal 0..4294967295 (overrides the scene's seed)")
+            ->type_name("S");
+    command->add_option("--threads", args.threads,
+                         "CPU threads for openmp: 0 (all hardware threads) to " +
+                             std::to_string(dragonfire::core::max_threads()) + " (4 x hardware threads, at most 1024)")
+        ->capture_default_str()
+        ->type_name("N");
+    command->add_flag("--particles", options.particles, "Also write particles/particles.NNNN.ply");
+    command->add_flag("--volumes", options.volumes,
+                       "Also write volumes/fire.NNNN.vdb (OpenVDB grids; voxel size: the scene's volume.voxel_size)");
+    command->add_flag("--no-render", options.no_render, "Write no images (stats and particles only)");
+    CLI::Option* quiet = command->add_flag("-q,--quiet", options.quiet, "No progress line, summary or warnings");
+    CLI::Option* verbose = command->add_flag(
+        "-v,--verbose", options.verbose, "Per frame on stderr: backend, phase timings, host<->device bytes");
+    quiet->excludes(verbose);
+    command->add_flag("--relaxed-math", options.relaxed_math,
+                       "OpenCL only: -cl-fast-relaxed-math; faster, but results no longer match serial");
 }
 
 void add_simulate(CLI::App& app, SimulateArguments& args)
@@ -88,28 +119,38 @@ void add_simulate(CLI::App& app, SimulateArguments& args)
                              "Frames to write: A-B[xSTEP] from 1, e.g. 10-40x2 (frames before A are simulated, not written)")
             ->type_name("A-B[xS]");
     args.frame_range_option->excludes(args.frames_option);
-    simulate->add_option("--backend", options.backend,
-                         "serial, openmp, opencl, or auto: the fastest compiled-in backend that starts")
-        ->capture_default_str()
-        ->type_name("NAME");
-    simulate->add_option("--device", options.device, "OpenCL device: index or name substring (opencl only)")
-        ->type_name("I");
-    args.seed_option =
-        simulate->add_option("--seed", args.seed, "Random seed, decimal 0..4294967295 (overrides the scene's seed)")
-            ->type_name("S");
-    simulate->add_option("--threads", args.threads,
-                         "CPU threads for openmp: 0 (all hardware threads) to " +
-                             std::to_string(dragonfire::core::max_threads()) + " (4 x hardware threads, at most 1024)")
-        ->capture_default_str()
-        ->type_name("N");
-    simulate->add_flag("--particles", options.particles, "Also write particles/particles.NNNN.ply");
-    simulate->add_flag("--no-render", options.no_render, "Write no images (stats and particles only)");
-    CLI::Option* quiet = simulate->add_flag("-q,--quiet", options.quiet, "No progress line, summary or warnings");
-    CLI::Option* verbose = simulate->add_flag(
-        "-v,--verbose", options.verbose, "Per frame on stderr: backend, phase timings, host<->device bytes");
-    quiet->excludes(verbose);
-    simulate->add_flag("--relaxed-math", options.relaxed_math,
-                       "OpenCL only: -cl-fast-relaxed-math; faster, but results no longer match serial");
+    args.checkpoint_every_option =
+        simulate->add_option("--checkpoint-every", args.checkpoint_every,
+                             "Write the simulation state to OUT/checkpoints/state.NNNN.dfstate after every K-th frame")
+            ->type_name("K");
+    simulate->add_flag("--resume", options.resume,
+                       "Continue the run in OUT after its last complete frame (from the newest checkpoint before it)");
+    simulate
+        ->add_flag("--skeleton-only", options.skeleton_only,
+                   "Write every frame's skeleton to OUT/skeleton/skeleton.NNNN.dfstate; no fire particles, images or PLY")
+        ->excludes(args.frame_range_option);
+    add_frame_options(simulate, args);
+}
+
+void add_render(CLI::App& app, SimulateArguments& args)
+{
+    SimulateOptions& options = args.options;
+    CLI::App* render = app.add_subcommand(
+        "render", "Make frames from a skeleton cache (simulate --skeleton-only), as a full run makes them");
+    render->footer(exit_status_footer);
+    render->add_option("scene", options.scene, "Scene file (JSON): the one the cache was made from")
+        ->required()
+        ->type_name("SCENE.json");
+    render->add_option("-o,--output", options.output, "Output folder; created, existing files in it are replaced")
+        ->required()
+        ->type_name("OUT");
+    render->add_option("--skeleton", options.skeleton, "The skeleton cache: the OUT of simulate --skeleton-only")
+        ->required()
+        ->type_name("DIR");
+    args.frame_range_option =
+        render->add_option("--frame-range", args.frame_range, "Frames to make: A-B[xSTEP] from 1 (default: all)")
+            ->type_name("A-B[xS]");
+    add_frame_options(render, args);
 }
 
 // Unknown names are a typo on the command line (exit 2); a known backend that
@@ -138,7 +179,7 @@ void check_output_path(const std::filesystem::path& output)
 SimulateOptions checked(SimulateArguments& args)
 {
     SimulateOptions options = args.options;
-    if (args.frames_option->count() > 0)
+    if (args.frames_option != nullptr && args.frames_option->count() > 0)
         options.frames = static_cast<int>(
             parse_decimal("--frames", args.frames, 1, std::numeric_limits<int>::max(), "an integer >= 1"));
     if (args.frame_range_option->count() > 0) {
@@ -148,6 +189,9 @@ SimulateOptions checked(SimulateArguments& args)
     if (args.seed_option->count() > 0)
         options.seed = static_cast<std::uint32_t>(parse_decimal(
             "--seed", args.seed, 0, std::numeric_limits<std::uint32_t>::max(), "an integer from 0 to 4294967295"));
+    if (args.checkpoint_every_option != nullptr && args.checkpoint_every_option->count() > 0)
+        options.checkpoint_every = static_cast<int>(
+            parse_decimal("--checkpoint-every", args.checkpoint_every, 1, kMaxFrame, "a frame count from 1"));
     options.threads =
         static_cast<int>(parse_decimal("--threads", args.threads, 0, dragonfire::core::max_threads(), threads_expectation()));
     check_backend_name(options.backend);
@@ -227,7 +271,7 @@ std::optional<int> check_command(int argc, char** argv)
     if (std::find(kCommands.begin(), kCommands.end(), first) != kCommands.end()) return std::nullopt;
     if (first.front() == '-')
         return report({echo_argument(first) + ": unknown option before the command" +
-                           suggestion_for(first, kTopLevelOptions, "expected a command first: simulate, validate, schema or devices"),
+                           suggestion_for(first, kTopLevelOptions, "expected a command first: simulate, render, validate, schema, devices or farm"),
                        ""});
     return report({echo_argument(first) + ": unknown command" + suggestion_for(first, kCommands, kExpectedCommand), ""});
 }
@@ -235,6 +279,8 @@ std::optional<int> check_command(int argc, char** argv)
 int run(int argc, char** argv)
 {
     if (const std::optional<int> status = check_command(argc, argv)) return *status;
+    // The farm parses its own arguments (--help included): all of them go over.
+    if (std::string_view(argv[1]) == "farm") return run_farm(std::vector<std::string>(argv + 2, argv + argc));
 
     CLI::App app{"dragonfire: flames animated by structural modeling (Lamorlette & Foster 2002)", "dragonfire"};
     app.set_version_flag("--version", std::string("dragonfire ") + DRAGONFIRE_VERSION);
@@ -243,6 +289,8 @@ int run(int argc, char** argv)
 
     SimulateArguments simulate;
     add_simulate(app, simulate);
+    SimulateArguments render;
+    add_render(app, render);
 
     std::filesystem::path validate_scene;
     CLI::App* validate = app.add_subcommand("validate", "Check a scene file; list every problem");
@@ -251,6 +299,8 @@ int run(int argc, char** argv)
 
     CLI::App* devices = app.add_subcommand("devices", "List compiled-in backends and OpenCL platforms/devices");
     devices->footer(exit_status_footer);
+    // Listed in --help only; run() hands `farm` over before parsing.
+    app.add_subcommand("farm", "Render a scene on a Dask cluster: python3 -m dragonfire.farm (docs/farm.md)");
 
     SchemaOptions schema_options;
     CLI::App* schema = app.add_subcommand("schema", "Print the JSON Schema (draft 2020-12) of scene files");
@@ -262,7 +312,7 @@ int run(int argc, char** argv)
         ->type_name("FILE");
 
     // Listed under every command's --help; check_command acts on it.
-    for (CLI::App* command : {app.get_subcommand("simulate"), validate, devices, schema})
+    for (CLI::App* command : {app.get_subcommand("simulate"), app.get_subcommand("render"), validate, devices, schema})
         command->add_flag("--version")->description("Print the version and exit");
 
     // check_command has made sure argv[1] is a command or asks for help.
@@ -281,11 +331,11 @@ int run(int argc, char** argv)
     if (command == "schema") return run_schema(schema_options);
     SimulateOptions options;
     try {
-        options = checked(simulate);
+        options = checked(command == "render" ? render : simulate);
     } catch (const InvalidInput& error) {
         return report({error.what(), command});
     }
-    return run_simulate(options);
+    return command == "render" ? run_render(options) : run_simulate(options);
 }
 
 }  // namespace

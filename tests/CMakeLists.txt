@@ -9,12 +9,14 @@ set(DRAGONFIRE_TEST_SOURCES
   test_breakaway.cpp
   test_calibration.cpp
   test_catmull_rom.cpp
+  test_checkpoint.cpp
   test_cli.cpp
   test_cli_options.cpp
   test_coherent_particles.cpp
   test_docs_examples.cpp
   test_dynamics.cpp
   test_exr_metadata.cpp
+  test_exr_passes.cpp
   test_fire.cpp
   test_frame_range.cpp
   test_hostile_scene.cpp
@@ -29,12 +31,16 @@ set(DRAGONFIRE_TEST_SOURCES
   test_profile_image.cpp
   test_public_api.cpp
   test_render.cpp
+  test_resume.cpp
   test_rng.cpp
   test_scene_schema.cpp
   test_scene_validation.cpp
   test_separation.cpp
   test_simulation.cpp
+  test_skeleton_render.cpp
   test_smoke.cpp
+  test_vdb_writer.cpp
+  test_volume.cpp
   test_wind.cpp
 )
 add_executable(dragonfire_tests ${DRAGONFIRE_TEST_SOURCES})

@@ -245,9 +245,9 @@ TEST(CliOptions, MistypedCommandSuggestsTheNearestOne)
     EXPECT_EQ(r.status, 2) << describe(r);
     EXPECT_TRUE(one_error_line(r));
     EXPECT_EQ(r.err, "dragonfire: error: simulte: unknown command (did you mean simulate?); see 'dragonfire --help'\n");
-    r = run_cli({"render"}, dir);
+    r = run_cli({"paint"}, dir);
     EXPECT_EQ(r.err,
-              "dragonfire: error: render: unknown command (expected simulate, validate, schema or devices); see "
+              "dragonfire: error: paint: unknown command (expected simulate, render, validate, schema, devices or farm); see "
               "'dragonfire --help'\n");
     r = run_cli({"--verison"}, dir);
     EXPECT_EQ(r.status, 2) << describe(r);

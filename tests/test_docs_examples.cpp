@@ -141,10 +141,12 @@ bool has(const std::vector<std::string>& args, const std::string& flag)
 
 // What simulate promises in OUT for `frames` frames: stats.jsonl with one
 // object per frame (numbered from 1, finite numbers), a PNG per frame unless
-// --no-render, and a PLY per frame with --particles.
+// --no-render or --skeleton-only, and a PLY per frame with --particles.
 void expect_outputs(const fs::path& out, int frames, const std::vector<std::string>& args, const std::string& context)
 {
-    const bool particles = has(args, "--particles"), images = !has(args, "--no-render");
+    // The skeleton pass writes neither (docs/checkpoints.md "Skeleton cache").
+    const bool skeleton = has(args, "--skeleton-only");
+    const bool particles = has(args, "--particles") && !skeleton, images = !has(args, "--no-render") && !skeleton;
     const std::vector<std::string> stats = lines_of(read_text(out / "stats.jsonl"));
     ASSERT_EQ(stats.size(), static_cast<std::size_t>(frames)) << context;
     for (int f = 1; f <= frames; ++f) {
