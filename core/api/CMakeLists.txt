@@ -89,7 +89,8 @@ install(FILES ${CMAKE_CURRENT_BINARY_DIR}/dragonfireConfig.cmake
 # a shared one only in Libs.private.
 file(RELATIVE_PATH DRAGONFIRE_PC_TO_PREFIX "/prefix/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/prefix")
 string(REGEX REPLACE "/$" "" DRAGONFIRE_PC_TO_PREFIX "${DRAGONFIRE_PC_TO_PREFIX}")
-set(_pc_deps "-lOpenImageIO -lOpenImageIO_Util -lopenvdb -ltbb")
+# OpenVDB has no .pc file; its half floats come from Imath.
+set(_pc_deps "-lOpenImageIO -lOpenImageIO_Util -lopenvdb -ltbb -lImath-3_1")
 if(DRAGONFIRE_WITH_OPENMP)
   string(APPEND _pc_deps " -fopenmp")
 endif()
