@@ -12,6 +12,7 @@
 #include <atomic>
 #include <cstddef>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -114,40 +115,48 @@ std::string device_text(const nb::handle& device)
     throw nb::type_error("device: expected an index (int), a name substring (str) or None");
 }
 
+// A view's float columns by name, in the order Python's dict lists them; the
+// uint64 id column follows them.
+template <class ParticleView>
+using FloatColumns = std::initializer_list<std::pair<const char*, dragonfire::View<float> ParticleView::*>>;
+
+template <class ParticleView>
+nb::dict columns_dict(const ParticleView& view, FloatColumns<ParticleView> columns)
+{
+    nb::dict out;
+    for (const auto& [name, column] : columns) out[name] = numpy_copy(view.*column);
+    out["id"] = numpy_copy(std::vector<std::uint64_t>(view.id.begin(), view.id.end()), {view.id.size()});
+    return out;
+}
+
 nb::dict fire_particles(PySimulation& s)
 {
+    using dragonfire::FireView;
     BusyGuard guard(s);
-    const dragonfire::FireView fire = s.sim.fire();
-    nb::dict out;
-    out["x"] = numpy_copy(fire.x);
-    out["y"] = numpy_copy(fire.y);
-    out["z"] = numpy_copy(fire.z);
-    out["temperature"] = numpy_copy(fire.temperature);
-    out["age"] = numpy_copy(fire.age);
-    out["vx"] = numpy_copy(fire.vx);
-    out["vy"] = numpy_copy(fire.vy);
-    out["vz"] = numpy_copy(fire.vz);
-    out["id"] = numpy_copy(std::vector<std::uint64_t>(fire.id.begin(), fire.id.end()), {fire.id.size()});
-    return out;
+    return columns_dict<FireView>(s.sim.fire(), {{"x", &FireView::x},
+                                                 {"y", &FireView::y},
+                                                 {"z", &FireView::z},
+                                                 {"temperature", &FireView::temperature},
+                                                 {"age", &FireView::age},
+                                                 {"vx", &FireView::vx},
+                                                 {"vy", &FireView::vy},
+                                                 {"vz", &FireView::vz}});
 }
 
 nb::dict smoke_particles(PySimulation& s)
 {
+    using dragonfire::SmokeView;
     BusyGuard guard(s);
-    const dragonfire::SmokeView smoke = s.sim.smoke();
-    nb::dict out;
-    out["x"] = numpy_copy(smoke.x);
-    out["y"] = numpy_copy(smoke.y);
-    out["z"] = numpy_copy(smoke.z);
-    out["vx"] = numpy_copy(smoke.vx);
-    out["vy"] = numpy_copy(smoke.vy);
-    out["vz"] = numpy_copy(smoke.vz);
-    out["temperature"] = numpy_copy(smoke.temperature);
-    out["age"] = numpy_copy(smoke.age);
-    out["size"] = numpy_copy(smoke.size);
-    out["density"] = numpy_copy(smoke.density);
-    out["id"] = numpy_copy(std::vector<std::uint64_t>(smoke.id.begin(), smoke.id.end()), {smoke.id.size()});
-    return out;
+    return columns_dict<SmokeView>(s.sim.smoke(), {{"x", &SmokeView::x},
+                                                   {"y", &SmokeView::y},
+                                                   {"z", &SmokeView::z},
+                                                   {"vx", &SmokeView::vx},
+                                                   {"vy", &SmokeView::vy},
+                                                   {"vz", &SmokeView::vz},
+                                                   {"temperature", &SmokeView::temperature},
+                                                   {"age", &SmokeView::age},
+                                                   {"size", &SmokeView::size},
+                                                   {"density", &SmokeView::density}});
 }
 
 nb::dict spline_dict(const dragonfire::SkeletonSpline& spline)
@@ -303,14 +312,42 @@ void bind_simulation(nb::module_& m)
              "top row first (releases the GIL).")
         .def(
             "write_frame",
-            [](PySimulation& s, const std::filesystem::path& out_dir, bool images, bool particles) {
+            [](PySimulation& s, const std::filesystem::path& out_dir, bool images, bool particles, bool volumes) {
                 BusyGuard guard(s);
                 const std::string dir = out_dir.string();
                 nb::gil_scoped_release unlocked;
-                s.sim.write_frame(dir, dragonfire::FrameOutputs{images, particles});
+                s.sim.write_frame(dir, dragonfire::FrameOutputs{images, particles, volumes});
             },
-            "out_dir"_a, "images"_a = true, "particles"_a = false,
-            "Write the current frame's outputs into out_dir with the CLI's writers and names (releases the GIL).");
+            "out_dir"_a, "images"_a = true, "particles"_a = false, "volumes"_a = false,
+            "Write the current frame's outputs into out_dir with the CLI's writers and names (releases the GIL).")
+        .def(
+            "save_state",
+            [](PySimulation& s) {
+                BusyGuard guard(s);
+                const std::vector<std::uint8_t> state = s.sim.save_state();
+                return nb::bytes(reinterpret_cast<const char*>(state.data()), state.size());
+            },
+            "The whole state after the current frame: the bytes of a .dfstate checkpoint (docs/checkpoints.md).")
+        .def(
+            "restore_state",
+            [](PySimulation& s, const nb::bytes& state) {
+                BusyGuard guard(s);
+                const auto* begin = reinterpret_cast<const std::uint8_t*>(state.c_str());
+                s.sim.restore_state(std::vector<std::uint8_t>(begin, begin + state.size()));
+            },
+            "state"_a,
+            "Continue from save_state()'s bytes of a simulation of the same scene and seed: the next step() makes "
+            "the frame after theirs, bit for bit. Raises Error (kind 'io'), changing nothing, for damaged bytes or "
+            "another dragonfire version, scene or seed; fire_particles() is empty until the next step().")
+        .def(
+            "set_fire_particles",
+            [](PySimulation& s, bool on) {
+                BusyGuard guard(s);
+                s.sim.set_fire_particles(on);
+            },
+            "on"_a,
+            "Off: the next steps make no fire particles, most of a step's cost; skeleton, smoke, save_state() and "
+            "the other stats are as with them (a farm's skeleton pass). On by default.");
 }
 
 }  // namespace

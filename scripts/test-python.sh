@@ -7,7 +7,7 @@
 #
 # The venv is build-python/venv (never the system Python); pip fetches the
 # build requirements (scikit-build-core, nanobind) and numpy, pytest and
-# matplotlib from the package index the first time. The CMake build folder is
+# matplotlib, and Dask for the farm's tests, from the package index the first time. The CMake build folder is
 # kept (build-python/wheel) so a rerun recompiles only what changed.
 # DRAGONFIRE_BUILD_DIR names the folder of the CLI (default build);
 # DRAGONFIRE_PYTHON the interpreter (default: Debian's /usr/bin/python3).
@@ -21,7 +21,7 @@ if [ ! -x "$venv/bin/python" ]; then
 fi
 export CMAKE_BUILD_PARALLEL_LEVEL="${CMAKE_BUILD_PARALLEL_LEVEL:-$(nproc)}"
 "$venv/bin/python" -m pip install --quiet \
-  --config-settings=build-dir=build-python/wheel ".[test]"
+  --config-settings=build-dir=build-python/wheel ".[test,farm]"
 export DRAGONFIRE_CLI="${DRAGONFIRE_CLI:-$PWD/${DRAGONFIRE_BUILD_DIR:-build}/cli/dragonfire}"
 # Run from outside the source tree, so `import dragonfire` is the installed
 # package, not python/dragonfire (which has no compiled module).

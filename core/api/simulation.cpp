@@ -171,6 +171,7 @@ void Simulation::write_frame(const std::string& out_dir, const FrameOutputs& out
     kinds.png = outputs.images && data_->scene.render.png;
     kinds.exr = outputs.images && data_->scene.render.exr;
     kinds.particles = outputs.particles;
+    kinds.volumes = outputs.volumes;
     try {
         const std::filesystem::path folder(out_dir);
         auto found = data_->writers.find(folder);
@@ -182,6 +183,7 @@ void Simulation::write_frame(const std::string& out_dir, const FrameOutputs& out
         }
         if (found == data_->writers.end()) {
             found = data_->writers.try_emplace(folder, folder, kinds, data_->scene.render.background).first;
+            found->second.use_backend(*data_->backend);  // rasterizes the volumes
         }
         core::StatsLineExtras extras;
         extras.backend = data_->backend->name();

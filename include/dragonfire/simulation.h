@@ -96,6 +96,7 @@ struct FrameStats {
 struct FrameOutputs {
     bool images = true;      // frames/frame.NNNN.png (and .exr) as the scene's render settings ask
     bool particles = false;  // particles/particles.NNNN.ply
+    bool volumes = false;    // volumes/fire.NNNN.vdb (docs/volumes.md)
 };
 
 namespace detail {

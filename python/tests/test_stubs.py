@@ -50,6 +50,6 @@ def test_stub_parameters_match_the_module():
     for name in init:
         assert f"{name}" in text, (name, text)
     write = [a.arg for a in simulation["write_frame"].args.args[1:]]
-    assert write == ["out_dir", "images", "particles"]
+    assert write == ["out_dir", "images", "particles", "volumes"]
     assert all(name in (dragonfire.Simulation.write_frame.__doc__ or "") for name in write)
     assert inspect.isclass(dragonfire.Scene)
