@@ -4,6 +4,7 @@
 // without its timings); --frame-range starts from the nearest checkpoint; a
 // checkpoint of another seed or scene, or a damaged one, is refused with one
 // line and exit 2 before OUT is touched.
+#include "backends/registry.h"
 #include "core/io/stats_writer.h"
 
 #include "tests/run_program.h"
@@ -143,6 +144,9 @@ class ResumeAfterSigkill : public ::testing::TestWithParam<KillCase> {};
 TEST_P(ResumeAfterSigkill, ResumedOutputsAreByteIdenticalToAnUninterruptedRun)
 {
     const KillCase c = GetParam();
+    const std::vector<std::string> built = dragonfire::core::available_backends();
+    if (std::find(built.begin(), built.end(), c.backend) == built.end())
+        GTEST_SKIP() << "the " << c.backend << " backend is not compiled in (the portable build is serial only)";
     const TempDir dir;
     const std::string scene = write_campfire(dir);
     const fs::path reference = dir / "reference", out = dir / "out";

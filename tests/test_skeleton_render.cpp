@@ -3,6 +3,7 @@
 // for byte those of a full run (stats.jsonl without its timings); a cache
 // that lacks a frame, or belongs to another seed, is refused with exit 2
 // before OUT is touched.
+#include "backends/registry.h"
 #include "core/io/stats_writer.h"
 
 #include "tests/run_program.h"
@@ -86,8 +87,12 @@ TEST_F(SkeletonRender, FramesOfARangeAreThoseOfAFullRunByteForByte)
     const fs::path full = dir_ / "full", rendered = dir_ / "rendered";
     ASSERT_EQ(run_cli({"simulate", scene_, "-o", full.string(), "--particles", "--frame-range", "3-14x4",
                        "--quiet"}).status, 0);
+    // The render on another backend than the full run where one is built: the bits are every backend's.
+    const std::vector<std::string> built = dragonfire::core::available_backends();
+    const bool openmp = std::find(built.begin(), built.end(), "openmp") != built.end();
     const ProgramRun r = run_cli({"render", scene_, "--skeleton", cache().string(), "--frame-range", "3-14x4", "-o",
-                                  rendered.string(), "--particles", "--backend", "openmp", "--threads", "2"});
+                                  rendered.string(), "--particles", "--backend", openmp ? "openmp" : "serial",
+                                  "--threads", "2"});
     ASSERT_EQ(r.status, 0) << describe(r);
     EXPECT_NE(r.out.find("3 frames written to"), std::string::npos) << describe(r);
     const std::vector<std::string> names = files_under(full);
