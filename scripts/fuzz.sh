@@ -12,7 +12,9 @@ dir="${DRAGONFIRE_FUZZ_DIR:-build-fuzz}"
 seconds="${DRAGONFIRE_FUZZ_SECONDS:-60}"
 
 # Only the reader is fuzzed: the backends stay out of this build.
+flags="-O1 -g1 -DNDEBUG"  # as the sanitizer suite: half the build time of -O2 -g
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$flags" -DCMAKE_C_FLAGS_RELWITHDEBINFO="$flags" \
   -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ -DDRAGONFIRE_FUZZ=ON \
   -DDRAGONFIRE_WITH_OPENMP=OFF -DDRAGONFIRE_WITH_OPENCL=OFF -DDRAGONFIRE_BUILD_BENCH=OFF >/dev/null
 cmake --build "$dir" -j "$(nproc)" --target dragonfire_fuzz_scene

@@ -4,7 +4,7 @@
 # the documented examples. Then checks that install-deps.sh lists every
 # package this build uses (scripts/check-deps.sh, and its own test), runs the
 # Python module's tests in a venv (scripts/test-python.sh), and runs the
-# whole suite again under ASan + UBSan (scripts/test-sanitizers.sh) and
+# suite again under ASan + UBSan (scripts/test-sanitizers.sh) and
 # once more in the portable configuration: no OpenMP, no OpenCL, a shared
 # library (scripts/test-portable.sh).
 # DRAGONFIRE_BUILD_DIR overrides the build folder.
