@@ -106,6 +106,47 @@ Spline bent_spline()
     return s;
 }
 
+// The curve's samples in arrays (CurveSamples::sample_piece) are the ones
+// catmull_rom() computes one by one, bit for bit, and sampled_length is the
+// length sample_curve ends at: the skeleton pass's flame_length is a full run's.
+TEST(CatmullRom, SampledLengthsAreThePointwiseOnesBitForBit)
+{
+    std::vector<glm::vec3> pts;
+    for (int i = 0; i < 9; ++i) pts.push_back({0.03f * std::sin(1.7f * i), 0.05f * i + 0.01f * (i % 3), 0.02f * i * i});
+    for (const float tension : {0.5f, 0.3f, 1.2f}) {
+        for (const int samples : {2, 7, 100}) {
+            CurveSamples cs;
+            sample_curve(pts, tension, samples, cs);
+            float length = 0.0f, by_pieces = 0.0f;
+            glm::vec3 prev = pts[0];
+            std::size_t j = 1;
+            for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+                const CurvePiece c = curve_piece(pts, i);
+                float piece = 0.0f;
+                glm::vec3 from = c.p1;
+                for (int k = 1; k < samples; ++k, ++j) {
+                    const float t = float(k) / float(samples - 1);
+                    const glm::vec3 p = catmull_rom(c.p0, c.p1, c.p2, c.p3, tension, t);
+                    const glm::vec3 q = k == samples - 1 ? c.p2 : p;
+                    length = length + glm::length(q - prev);
+                    prev = q;
+                    piece += glm::length(p - from);
+                    from = p;
+                    ASSERT_EQ(cs.position[j], q) << "tension " << tension << " samples " << samples;
+                    ASSERT_EQ(cs.arc_length[j], length);
+                }
+                by_pieces += piece;
+            }
+            EXPECT_EQ(cs.arc_length.back(), length);
+            EXPECT_EQ(sampled_length(pts, tension, samples, cs), length);
+            Spline spline;
+            for (const glm::vec3& p : pts) spline.points.push_back(SplinePoint{.position = p});
+            ResampleScratch scratch;
+            EXPECT_EQ(spline_length(spline, tension, samples, scratch), by_pieces);
+        }
+    }
+}
+
 TEST(Resample, KeepsEndPointsAndEvensSpacingWithinOnePercent)
 {
     Spline s = bent_spline();

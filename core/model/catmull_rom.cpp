@@ -6,18 +6,74 @@
 
 namespace dragonfire::core {
 
+CatmullRomWeights catmull_rom_weights(float tension, float t)
+{
+    // (1, t, t^2, t^3) M with the matrix of eq. 4.6, by columns. The weights
+    // sum to 1, so points are taken relative to p1: exact at coincident points
+    // and no loss of precision far from the origin.
+    const float tau = tension;
+    const float t2 = t * t, t3 = t2 * t;
+    return {-tau * t + 2.0f * tau * t2 - tau * t3, tau * t + (3.0f - 2.0f * tau) * t2 + (tau - 2.0f) * t3,
+            -tau * t2 + tau * t3};
+}
+
+glm::vec3 catmull_rom(const CurvePiece& c, const CatmullRomWeights& w)
+{
+    return c.p1 + w.w0 * (c.p0 - c.p1) + w.w2 * (c.p2 - c.p1) + w.w3 * (c.p3 - c.p1);
+}
+
 glm::vec3 catmull_rom(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3& p2, const glm::vec3& p3,
                       float tension, float t)
 {
-    // (1, t, t^2, t^3) M (p0 p1 p2 p3)^T with the matrix of eq. 4.6, by columns.
-    // The weights sum to 1, so evaluate relative to p1: exact at coincident
-    // points and no loss of precision far from the origin.
-    const float tau = tension;
-    const float t2 = t * t, t3 = t2 * t;
-    const float w0 = -tau * t + 2.0f * tau * t2 - tau * t3;
-    const float w2 = tau * t + (3.0f - 2.0f * tau) * t2 + (tau - 2.0f) * t3;
-    const float w3 = -tau * t2 + tau * t3;
-    return p1 + w0 * (p0 - p1) + w2 * (p2 - p1) + w3 * (p3 - p1);
+    return catmull_rom(CurvePiece{p0, p1, p2, p3}, catmull_rom_weights(tension, t));
+}
+
+std::span<const CatmullRomWeights> CurveSamples::weights_for(float tension, int samples)
+{
+    const std::size_t n = static_cast<std::size_t>(samples);
+    if (weights_.size() != n || weights_tension_ != tension) {
+        weights_.resize(n);
+        w0_.resize(n), w2_.resize(n), w3_.resize(n);
+        for (std::size_t k = 0; k < n; ++k) {
+            weights_[k] = catmull_rom_weights(tension, float(k) / float(samples - 1));
+            w0_[k] = weights_[k].w0, w2_[k] = weights_[k].w2, w3_[k] = weights_[k].w3;
+        }
+        weights_tension_ = tension;
+        for (auto* v : {&piece_.x, &piece_.y, &piece_.z, &piece_.chord}) v->resize(n);
+    }
+    return weights_;
+}
+
+// Each coordinate as catmull_rom(c, w) computes it, p1 + w0 (p0 - p1) + w2
+// (p2 - p1) + w3 (p3 - p1) in that order, and each chord as glm::length, so
+// the bits are the same.
+const CurveSamples::Piece& CurveSamples::sample_piece(const CurvePiece& c, bool end_at_p2)
+{
+    const std::size_t n = weights_.size();
+    float* const x = piece_.x.data();
+    float* const y = piece_.y.data();
+    float* const z = piece_.z.data();
+    float* const chord = piece_.chord.data();
+    const float* const w0 = w0_.data();
+    const float* const w2 = w2_.data();
+    const float* const w3 = w3_.data();
+    const float* const p0 = &c.p0.x;
+    const float* const p1 = &c.p1.x;
+    const float* const p2 = &c.p2.x;
+    const float* const p3 = &c.p3.x;
+    float* const out[3] = {x, y, z};
+    for (int a = 0; a < 3; ++a) {
+        const float base = p1[a], d0 = p0[a] - p1[a], d2 = p2[a] - p1[a], d3 = p3[a] - p1[a];
+        float* const o = out[a];
+        for (std::size_t k = 1; k < n; ++k) o[k] = base + w0[k] * d0 + w2[k] * d2 + w3[k] * d3;
+        o[0] = base;
+        if (end_at_p2) o[n - 1] = p2[a];
+    }
+    for (std::size_t k = 1; k < n; ++k) {
+        const float dx = x[k] - x[k - 1], dy = y[k] - y[k - 1], dz = z[k] - z[k - 1];
+        chord[k] = std::sqrt(dx * dx + dy * dy + dz * dz);
+    }
+    return piece_;
 }
 
 CurvePiece curve_piece(std::span<const glm::vec3> points, std::size_t i)
@@ -30,16 +86,23 @@ CurvePiece curve_piece(std::span<const glm::vec3> points, std::size_t i)
     return {p0, p1, p2, p3};
 }
 
-float piece_length(const CurvePiece& c, float tension, int samples)
+float piece_length(const CurvePiece& c, std::span<const CatmullRomWeights> weights)
 {
     float length = 0.0f;
     glm::vec3 prev = c.p1;
-    for (int k = 1; k < samples; ++k) {
-        const glm::vec3 p = catmull_rom(c.p0, c.p1, c.p2, c.p3, tension, float(k) / float(samples - 1));
+    for (std::size_t k = 1; k < weights.size(); ++k) {
+        const glm::vec3 p = catmull_rom(c, weights[k]);
         length += glm::length(p - prev);
         prev = p;
     }
     return length;
+}
+
+float piece_length(const CurvePiece& c, float tension, int samples)
+{
+    std::vector<CatmullRomWeights> weights(static_cast<std::size_t>(samples));
+    for (int k = 0; k < samples; ++k) weights[std::size_t(k)] = catmull_rom_weights(tension, float(k) / float(samples - 1));
+    return piece_length(c, weights);
 }
 
 void sample_curve(std::span<const glm::vec3> points, float tension, int samples, CurveSamples& out,
@@ -49,20 +112,38 @@ void sample_curve(std::span<const glm::vec3> points, float tension, int samples,
     if (points.empty()) return;
     last = std::min(last, points.size() - 1);
     first = std::min(first, last);
-    out.position.push_back(points[first]);
-    out.arc_length.push_back(0.0f);
-    out.piece_param.push_back(float(first));
+    out.weights_for(tension, samples);
+    const std::size_t per_piece = static_cast<std::size_t>(samples - 1);
+    const std::size_t count = (last - first) * per_piece + 1;
+    out.position.resize(count);
+    out.arc_length.resize(count);
+    out.piece_param.resize(count);
+    out.position[0] = points[first];
+    out.arc_length[0] = 0.0f;
+    out.piece_param[0] = float(first);
+    float length = 0.0f;
+    std::size_t j = 1;
     for (std::size_t i = first; i < last; ++i) {
-        const CurvePiece c = curve_piece(points, i);
-        for (int k = 1; k < samples; ++k) {
-            const float t = float(k) / float(samples - 1);
-            // The last sample of a piece is its end point exactly (p(1) = p2).
-            const glm::vec3 p = k == samples - 1 ? c.p2 : catmull_rom(c.p0, c.p1, c.p2, c.p3, tension, t);
-            out.arc_length.push_back(out.arc_length.back() + glm::length(p - out.position.back()));
-            out.position.push_back(p);
-            out.piece_param.push_back(float(i) + t);
+        const CurveSamples::Piece& piece = out.sample_piece(curve_piece(points, i), true);
+        for (std::size_t k = 1; k <= per_piece; ++k, ++j) {
+            length = length + piece.chord[k];
+            out.arc_length[j] = length;
+            out.position[j] = glm::vec3(piece.x[k], piece.y[k], piece.z[k]);
+            out.piece_param[j] = float(i) + float(k) / float(samples - 1);
         }
     }
+}
+
+float sampled_length(std::span<const glm::vec3> points, float tension, int samples, CurveSamples& scratch)
+{
+    if (points.empty()) return 0.0f;
+    scratch.weights_for(tension, samples);
+    float length = 0.0f;
+    for (std::size_t i = 0; i + 1 < points.size(); ++i) {
+        const CurveSamples::Piece& piece = scratch.sample_piece(curve_piece(points, i), true);
+        for (int k = 1; k < samples; ++k) length = length + piece.chord[std::size_t(k)];
+    }
+    return length;
 }
 
 CurveLocation locate_arc_length(const CurveSamples& samples, float s)
@@ -150,7 +231,14 @@ float spline_length(const Spline& spline, float tension, int samples, ResampleSc
     float length = 0.0f;
     spline_positions(spline, scratch.positions);
     const std::span<const glm::vec3> all(scratch.positions);
-    for (std::size_t i = 0; i + 1 < all.size(); ++i) length += piece_length(curve_piece(all, i), tension, samples);
+    scratch.samples.weights_for(tension, samples);
+    for (std::size_t i = 0; i + 1 < all.size(); ++i) {
+        // piece_length's sum: its last sample is the formula's p(1)
+        const CurveSamples::Piece& piece = scratch.samples.sample_piece(curve_piece(all, i), false);
+        float piece_sum = 0.0f;
+        for (int k = 1; k < samples; ++k) piece_sum += piece.chord[std::size_t(k)];
+        length += piece_sum;
+    }
     return length;
 }
 

@@ -685,12 +685,13 @@ void Simulation::skeleton_lengths(double t)
     tables_.clear();
     fire_.resize(0);
     lengths_.assign(splines_.size(), 0.0f);
-    tables_.resize(kFireRecordFloats);  // one table's room, reused
     const float tension = scene_.spline.tension.at(t);
-    for (std::size_t si = 0; si < attached_count_; ++si)  // the stats read the attached ones only
-        if (splines_[si].segment_count() > 0)
-            lengths_[si] = build_arc_table(splines_[si], tension, scene_.spline.sampling, scratch_, tables_.data());
-    tables_.clear();
+    for (std::size_t si = 0; si < attached_count_; ++si) {  // the stats read the attached ones only
+        if (splines_[si].segment_count() == 0) continue;
+        // The length build_arc_table returns in a full run, without the table.
+        spline_positions(splines_[si], scratch_.positions);
+        lengths_[si] = sampled_length(scratch_.positions, tension, scene_.spline.sampling, scratch_.samples);
+    }
 }
 
 void Simulation::collect_stats(double t)
