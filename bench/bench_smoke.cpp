@@ -1,11 +1,16 @@
-// Smoke (core/sim/smoke.cpp, core/render/smoke_composite.cpp) on one core,
-// host code for every backend, per frame at steady state:
-//   smoke/step/<rate>    advance, retire and emit the puffs of ten flames
-//                        (the campfire's), <rate> puffs/s each, 2.5 s lives;
-//   smoke/render/<rate>  their optical depth splatted and composited over a
-//                        640 x 480 image.
+// Smoke (core/sim/smoke.cpp, core/render/smoke_composite.cpp), per frame at
+// steady state:
+//   smoke/step/<backend>/<rate>  advance, retire and emit the puffs of ten
+//                                flames (the campfire's), <rate> puffs/s each,
+//                                2.5 s lives; the advance runs on the
+//                                backend's host threads (for_each_block);
+//   smoke/render/<rate>          their optical depth splatted and composited
+//                                over a 640 x 480 image, on one core.
 // Items are the puffs alive. With smoke off neither runs (Simulation::step).
-// They register themselves (the BENCHMARK macro), beside the backend suites.
+#include "bench/bench_common.h"
+
+#include "backends/registry.h"
+#include "backends/serial/serial_backend.h"
 #include "core/render/camera.h"
 #include "core/render/smoke_composite.h"
 #include "core/sim/smoke.h"
@@ -14,11 +19,13 @@
 
 #include <cmath>
 #include <cstdint>
+#include <memory>
+#include <string>
 #include <vector>
 
-namespace {
-
+namespace dragonfire::bench {
 using namespace dragonfire::core;
+namespace {
 
 // The campfire's smoke and camera, with flow noise on so every term is paid.
 Scene smoke_scene(float rate)
@@ -51,34 +58,54 @@ std::vector<Spline> flames()
 }
 
 // The system after 4 s of scene time: past the longest life, at steady state.
-SmokeSystem warm(const Scene& scene, const std::vector<Spline>& splines, int& frame)
+SmokeSystem warm(const Scene& scene, const std::vector<Spline>& splines, Backend& backend, int& frame)
 {
     SmokeSystem smoke;
-    for (frame = 0; frame < 96; ++frame) smoke.step(scene, frame, splines, splines.size());
+    for (frame = 0; frame < 96; ++frame) smoke.step(scene, frame, splines, splines.size(), backend);
     return smoke;
 }
 
-void BM_SmokeStep(benchmark::State& state)
+void step(benchmark::State& state, const std::string& label, float rate)
 {
-    const Scene scene = smoke_scene(float(state.range(0)));
+    Backend* backend = nullptr;
+    for (const NamedBackend& b : backends())
+        if (b.name == label) backend = b.backend;
+    if (backend == nullptr) {
+        state.SkipWithError(("backend " + label + " cannot start here").c_str());
+        return;
+    }
+    const Scene scene = smoke_scene(rate);
     const std::vector<Spline> splines = flames();
     int frame = 0;
-    SmokeSystem smoke = warm(scene, splines, frame);
+    SmokeSystem smoke = warm(scene, splines, *backend, frame);
     for (auto _ : state) {
-        smoke.step(scene, frame++, splines, splines.size());
+        smoke.step(scene, frame++, splines, splines.size(), *backend);
         benchmark::DoNotOptimize(smoke.particles().x.data());
     }
     state.SetItemsProcessed(state.iterations() * std::int64_t(smoke.particles().count()));
     state.counters["puffs"] = double(smoke.particles().count());
 }
-BENCHMARK(BM_SmokeStep)->Name("smoke/step")->Arg(60)->Arg(600)->Unit(benchmark::kMillisecond);
+
+// Registered at start-up by name (no backend is started before main).
+const bool registered = [] {
+    std::vector<std::string> labels = available_backends();
+    for (const std::string& name : available_backends())
+        if (name == "openmp") labels.push_back("openmp-1thread");
+    for (const std::string& label : labels)
+        for (const int rate : {60, 600})
+            benchmark::RegisterBenchmark(("smoke/step/" + label + "/" + std::to_string(rate)).c_str(),
+                                         [label, rate](benchmark::State& s) { step(s, label, float(rate)); })
+                ->Unit(benchmark::kMillisecond);
+    return true;
+}();
 
 void BM_SmokeRender(benchmark::State& state)
 {
     const Scene scene = smoke_scene(float(state.range(0)));
     const std::vector<Spline> splines = flames();
     int frame = 0;
-    const SmokeSystem smoke = warm(scene, splines, frame);
+    const std::unique_ptr<Backend> serial = make_serial_backend();
+    const SmokeSystem smoke = warm(scene, splines, *serial, frame);
     const df_render_params params = make_render_params(scene, frame / scene.fps);
     Image image;
     image.resize(scene.render.width, scene.render.height);
@@ -94,3 +121,4 @@ void BM_SmokeRender(benchmark::State& state)
 BENCHMARK(BM_SmokeRender)->Name("smoke/render")->Arg(60)->Arg(600)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+}  // namespace dragonfire::bench

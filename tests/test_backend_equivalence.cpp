@@ -19,6 +19,7 @@
 #include <glm/geometric.hpp>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -450,6 +451,24 @@ void expect_points_match(const PointSet& got, const PointSet& expected, const Fl
     EXPECT_TRUE(arrays_match("z", got.z, expected.z, tol));
     EXPECT_TRUE(arrays_match("temperature", got.temperature, expected.temperature, tol));
     EXPECT_TRUE(arrays_match("age", got.age, expected.age, tol));
+}
+
+// Host work (smoke advection) on the backend's threads: every item once, in
+// blocks that do not overlap, for counts around the block sizes.
+TEST_P(BackendEquivalence, ForEachBlockVisitsEveryItemOnce)
+{
+    for (const std::size_t n : {0u, 1u, 63u, 64u, 65u, 1000u, 4097u}) {
+        std::vector<int> visits(n, 0);
+        std::atomic<std::size_t> blocks{0};
+        backend_->for_each_block(n, [&](std::size_t begin, std::size_t end) {
+            ASSERT_LT(begin, end);
+            ASSERT_LE(end, n);
+            for (std::size_t i = begin; i < end; ++i) ++visits[i];
+            ++blocks;
+        });
+        EXPECT_EQ(std::count(visits.begin(), visits.end(), 1), std::ptrdiff_t(n)) << n << " items";
+        EXPECT_EQ(blocks.load() == 0, n == 0) << n << " items";
+    }
 }
 
 TEST_P(BackendEquivalence, IntegrateMatchesSerial)

@@ -378,6 +378,17 @@ public:
                std::to_string(omp_get_num_procs()) + " hardware threads)";
     }
 
+    void for_each_block(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body) override
+    {
+        constexpr std::size_t kItems = 64;  // about 20 us of smoke advection each
+        const std::ptrdiff_t blocks = static_cast<std::ptrdiff_t>((n + kItems - 1) / kItems);
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (blocks > 1)
+        for (std::ptrdiff_t b = 0; b < blocks; ++b) {
+            const std::size_t first = static_cast<std::size_t>(b) * kItems;
+            body(first, std::min(n, first + kItems));
+        }
+    }
+
     void integrate(const PointArrays& p, const df_integrate_params& params, std::span<const df_wind> winds) override
     {
         if (params.wind_count < 0 || static_cast<std::size_t>(params.wind_count) > winds.size())

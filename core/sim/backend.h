@@ -12,6 +12,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <stdexcept>
@@ -108,6 +109,15 @@ public:
     {
         (void)fire, (void)smoke, (void)params, (void)grid;
         throw BackendError("the " + name() + " backend cannot rasterize volumes (use serial, openmp or opencl)");
+    }
+
+    // Host work on independent items [0, n) (smoke puffs): body(begin, end) on
+    // blocks of them that together cover [0, n) once. The serial reference
+    // runs one block; OpenMP spreads blocks over its threads. No item may read
+    // another's result, so every split gives the same bits.
+    virtual void for_each_block(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body)
+    {
+        if (n > 0) body(0, n);
     }
 
     // Host<->device bytes moved since the last call (0 for host backends).

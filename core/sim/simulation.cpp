@@ -101,7 +101,7 @@ void Simulation::step()
 
     if (scene_.smoke.enabled) {  // off: nothing of it runs
         phase = Clock::now();
-        smoke_.step(scene_, frames_done_, splines_, attached_count_);
+        smoke_.step(scene_, frames_done_, splines_, attached_count_, backend_);
         stats_.timings_ms.emplace_back("smoke", ms_since(phase));
     }
 

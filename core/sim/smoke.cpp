@@ -1,6 +1,7 @@
 #include "core/sim/smoke.h"
 
 #include "core/model/wind.h"
+#include "core/sim/backend.h"
 #include "kernels/df_integrate.h"
 #include "kernels/df_noise.h"
 #include "kernels/df_rng.h"
@@ -104,12 +105,13 @@ float smoke_fade(float life)
     return smoothstep01(life / kSmokeFadeIn) * smoothstep01((1.0f - life) / kSmokeFadeOut);
 }
 
-void SmokeSystem::step(const Scene& scene, int frame, std::span<const Spline> splines, std::size_t attached)
+void SmokeSystem::step(const Scene& scene, int frame, std::span<const Spline> splines, std::size_t attached,
+                       Backend& backend)
 {
     const double t = frame / scene.fps;
     winds_.clear();
     for (const WindSettings& w : scene.wind) winds_.push_back(make_wind(w, t));
-    advance(scene, t);
+    advance(scene, t, backend);
     retire();
     emit(scene, frame, t, splines, attached);
 }
@@ -117,7 +119,7 @@ void SmokeSystem::step(const Scene& scene, int frame, std::span<const Spline> sp
 // Explicit Euler in the air over the scene's substeps, the rise integrated
 // exactly; the reported velocity is the frame's displacement over its length,
 // so p + v dt is the next place.
-void SmokeSystem::advance(const Scene& scene, double t)
+void SmokeSystem::advance(const Scene& scene, double t, Backend& backend)
 {
     SmokeParticles& p = particles_;
     const std::size_t n = p.count();
@@ -128,7 +130,8 @@ void SmokeSystem::advance(const Scene& scene, double t)
     const double dt = 1.0 / scene.fps;
     const float h = static_cast<float>(dt / substeps);
     const float inv_dt = static_cast<float>(scene.fps);
-    for (std::size_t i = 0; i < n; ++i) {
+    backend.for_each_block(n, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
         const glm::vec3 start(p.x[i], p.y[i], p.z[i]);
         glm::vec3 q = start;
         float age = p.age[i];
@@ -148,6 +151,7 @@ void SmokeSystem::advance(const Scene& scene, double t)
         p.age[i] = age;
         update_look(p, i, growth);
     }
+    });
 }
 
 // Drops puffs past their life, keeping the others in order.

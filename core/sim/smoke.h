@@ -18,6 +18,8 @@
 
 namespace dragonfire::core {
 
+class Backend;
+
 // Lateral spread of a puff's rise (the plume widens like a free plume, whose
 // spreading rate is about 0.1-0.15): RMS of each horizontal component of its
 // spread direction per unit of rise.
@@ -42,8 +44,9 @@ public:
     // their life, then emits this frame's puffs from `splines` (the skeleton at
     // the frame's end). splines[0, attached) are attached flames, whose puffs
     // leave their tips; the rest are separated plumes, whose puffs leave
-    // anywhere along them.
-    void step(const Scene& scene, int frame, std::span<const Spline> splines, std::size_t attached);
+    // anywhere along them. The puffs advance on the backend's host threads
+    // (Backend::for_each_block).
+    void step(const Scene& scene, int frame, std::span<const Spline> splines, std::size_t attached, Backend& backend);
 
     const SmokeParticles& particles() const { return particles_; }
 
@@ -53,7 +56,7 @@ public:
     void restore_state(StateReader& in);
 
 private:
-    void advance(const Scene& scene, double t);
+    void advance(const Scene& scene, double t, Backend& backend);
     void retire();
     void emit(const Scene& scene, int frame, double t, std::span<const Spline> splines, std::size_t attached);
 
