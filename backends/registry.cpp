@@ -82,9 +82,15 @@ std::unique_ptr<Backend> make_backend(const std::string& name, const BackendOpti
         }
     }
 #endif
+    return make_cpu_backend(options);
+}
+
+std::unique_ptr<Backend> make_cpu_backend(const BackendOptions& options)
+{
 #ifdef DRAGONFIRE_WITH_OPENMP
     return make_openmp_backend(options);
 #else
+    (void)options;
     return make_serial_backend();
 #endif
 }

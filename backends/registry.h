@@ -27,6 +27,10 @@ int max_threads();
 // device, or none that options.device names).
 std::unique_ptr<Backend> make_backend(const std::string& name, const BackendOptions& options = {});
 
+// What "auto" takes where there is no OpenCL GPU (OpenMP, else serial),
+// without probing OpenCL: for work a GPU would not speed up.
+std::unique_ptr<Backend> make_cpu_backend(const BackendOptions& options = {});
+
 // Lines describing every compiled-in backend and OpenCL platform/device.
 std::vector<std::string> describe_devices();
 

@@ -39,7 +39,12 @@ std::unique_ptr<Backend> start_backend(const SimulateOptions& options)
     backend_options.relaxed_math = options.relaxed_math;
     std::unique_ptr<Backend> backend;
     try {
-        backend = make_backend(options.backend, backend_options);
+        // The skeleton pass makes no fire particles, the work a GPU would
+        // speed up, and probing OpenCL would be a fifth of its time.
+        const bool automatic = options.backend.empty() || options.backend == "auto";
+        backend = options.skeleton_only && automatic && options.device.empty()
+                      ? make_cpu_backend(backend_options)
+                      : make_backend(options.backend, backend_options);
     } catch (const BackendError& error) {
         print_error(std::string("--backend ") + options.backend + ": " + error.what());
         return nullptr;
