@@ -20,6 +20,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_fire.cpp
   test_frame_range.cpp
   test_hostile_scene.cpp
+  test_image_codec_module.cpp
   test_jet.cpp
   test_jitter.cpp
   test_math.cpp
@@ -47,7 +48,8 @@ add_executable(dragonfire_tests ${DRAGONFIRE_TEST_SOURCES})
 target_link_libraries(dragonfire_tests PRIVATE dragonfire_internal dragonfire_cli_commands GTest::gtest GTest::gtest_main)
 target_compile_definitions(dragonfire_tests PRIVATE
   DRAGONFIRE_CLI="$<TARGET_FILE:dragonfire_cli>"
-  DRAGONFIRE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  DRAGONFIRE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  $<$<BOOL:${BUILD_SHARED_LIBS}>:DRAGONFIRE_SHARED_LIBRARY=1>)
 add_dependencies(dragonfire_tests dragonfire_cli)
 gtest_discover_tests(dragonfire_tests DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 

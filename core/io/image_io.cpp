@@ -2,10 +2,9 @@
 
 #include "core/io/atomic_file.h"
 #include "core/io/exr_metadata.h"
+#include "core/io/image_codec.h"
 #include "core/render/display.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
@@ -45,58 +44,40 @@ constexpr float kHalfMax = 65504.0f;  // largest finite half
 // NaN/Inf never reach a file; negative light does not exist here.
 float sanitize(float v) { return std::isfinite(v) ? std::max(v, 0.0f) : 0.0f; }
 
-// OpenImageIO's messages may span lines; ours are one line each.
-std::string one_line(std::string message)
+[[noreturn]] void fail(const char* format, const std::filesystem::path& target, const std::string& what)
 {
-    for (char& c : message) {
-        if (c == '\n' || c == '\r') c = ' ';
-    }
-    while (!message.empty() && message.back() == ' ') message.pop_back();
-    return message;
+    throw std::runtime_error("cannot write " + std::string(format) + " " + target.string() + ": " + what);
 }
 
-[[noreturn]] void fail(const char* format, const std::filesystem::path& target, const std::string& what,
-                       const std::string& message = {})
+// The request's file, encoded in memory by the image codec; any failure
+// throws naming the format and the target.
+std::vector<unsigned char> encode(const char* format, EncodeRequest& request, const std::filesystem::path& target)
 {
-    throw std::runtime_error("cannot write " + std::string(format) + " " + target.string() + ": " + what +
-                             (message.empty() ? std::string() : ": " + one_line(message)));
-}
-
-// The writer for target's extension, which must be the expected format.
-std::unique_ptr<OIIO::ImageOutput> writer_for(const std::filesystem::path& target, const char* format,
-                                              const char* oiio_format)
-{
+    request.target = target.string();
     const std::string extension = target.extension().string();
-    std::unique_ptr<OIIO::ImageOutput> out =
-        extension.size() > 1 ? OIIO::ImageOutput::create(extension.substr(1)) : nullptr;
-    if (!out) fail(format, target, "no OpenImageIO writer for the name's extension", OIIO::geterror());
-    if (std::string(out->format_name()) != oiio_format) {
-        fail(format, target, "the name's extension is not that of a " + std::string(format) + " file");
+    request.extension = extension.size() > 1 ? extension.substr(1) : std::string();
+    try {
+        return image_codec().encode(request);
+    } catch (const std::exception& error) {
+        fail(format, target, error.what());
     }
-    // Encoding into memory keeps OpenImageIO from opening any path itself.
-    if (!out->supports("ioproxy")) fail(format, target, "the OpenImageIO writer cannot encode into memory");
-    return out;
 }
 
-// Encodes pixels (already in the file's channel type) into memory through an
-// OpenImageIO IOProxy; any failure throws with OIIO's message and the target.
-std::vector<unsigned char> encode(const std::filesystem::path& target, const char* format, const char* oiio_format,
-                                  OIIO::ImageSpec spec, OIIO::TypeDesc pixel_type, const void* pixels)
+ImageAttribute text_attribute(const char* name, std::string value)
 {
-    std::unique_ptr<OIIO::ImageOutput> out = writer_for(target, format, oiio_format);
-    std::vector<unsigned char> bytes;
-    OIIO::Filesystem::IOVecOutput memory(bytes);
-    OIIO::Filesystem::IOProxy* proxy = &memory;
-    spec.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-    // The name only labels OIIO's messages: with an IOProxy nothing is opened.
-    if (!out->open(target.string(), spec)) fail(format, target, "open failed", out->geterror());
-    if (!out->write_image(pixel_type, pixels)) {
-        const std::string message = out->geterror();
-        out->close();
-        fail(format, target, "write failed", message);
-    }
-    if (!out->close()) fail(format, target, "close failed", out->geterror());
-    return bytes;
+    ImageAttribute a;
+    a.name = name;
+    a.text = std::move(value);
+    return a;
+}
+
+ImageAttribute int_attribute(const char* name, int value)
+{
+    ImageAttribute a;
+    a.name = name;
+    a.kind = ImageAttribute::Kind::integer;
+    a.integers[0] = value;
+    return a;
 }
 
 std::uint32_t read_u32(const std::vector<unsigned char>& b, std::size_t at)
@@ -223,31 +204,47 @@ void write_png(const Image& image, AtomicFile& file, const std::optional<glm::ve
 {
     check_image(image, file.target());
     const std::vector<std::uint8_t> pixels = png_pixels(image, background);
-    OIIO::ImageSpec spec(image.width, image.height, 4, OIIO::TypeDesc::UINT8);
-    spec.attribute("oiio:ColorSpace", "sRGB");
+    EncodeRequest request;
+    request.format = "png";
+    request.width = image.width;
+    request.height = image.height;
+    request.channel_names = {"R", "G", "B", "A"};
+    request.alpha_channel = 3;
+    request.storage = request.pixel_type = PixelType::uint8;
+    request.attributes.push_back(text_attribute("oiio:ColorSpace", "sRGB"));
     // zlib level 1: frames of a flame on black compress almost as well as at
     // the default 6, several times faster (the write dominated each frame).
-    spec.attribute("png:compressionLevel", 1);
+    request.attributes.push_back(int_attribute("png:compressionLevel", 1));
     // The bytes are already straight alpha: OIIO must not unpremultiply again.
-    spec.attribute("oiio:UnassociatedAlpha", 1);
-    const std::vector<unsigned char> png =
-        encode(file.target(), "PNG", "png", spec, OIIO::TypeDesc::UINT8, pixels.data());
+    request.attributes.push_back(int_attribute("oiio:UnassociatedAlpha", 1));
+    request.pixels = pixels.data();
+    const std::vector<unsigned char> png = encode("PNG", request, file.target());
     file.write(png.data(), png.size());
 }
 
 // OpenImageIO's names for OpenEXR's standard attributes (worldToCamera,
 // worldToScreen, framesPerSecond), then dragonfire's own.
-void add_exr_metadata(OIIO::ImageSpec& spec, const ExrMetadata& m)
+void add_exr_metadata(std::vector<ImageAttribute>& attributes, const ExrMetadata& m)
 {
-    spec.attribute("worldtocamera", OIIO::TypeMatrix, m.world_to_camera.data());
-    spec.attribute("worldtoscreen", OIIO::TypeMatrix, m.world_to_screen.data());
-    const int fps[2] = {m.fps_numerator, m.fps_denominator};
+    for (const auto& [name, matrix] : {std::pair{"worldtocamera", &m.world_to_camera},
+                                       std::pair{"worldtoscreen", &m.world_to_screen}}) {
+        ImageAttribute a;
+        a.name = name;
+        a.kind = ImageAttribute::Kind::matrix;
+        a.floats.assign(matrix->begin(), matrix->end());
+        attributes.push_back(std::move(a));
+    }
     // OpenEXR's own spelling: OpenImageIO 2.4 would store "FramesPerSecond"
     // as it is, a name Nuke and Blender do not know.
-    spec.attribute("framesPerSecond", OIIO::TypeRational, fps);
-    spec.attribute("dragonfire:frame", m.frame);
-    spec.attribute("dragonfire:version", DRAGONFIRE_VERSION);
-    spec.attribute("dragonfire:scene_hash", m.scene_hash);
+    ImageAttribute fps;
+    fps.name = "framesPerSecond";
+    fps.kind = ImageAttribute::Kind::rational;
+    fps.integers[0] = m.fps_numerator;
+    fps.integers[1] = m.fps_denominator;
+    attributes.push_back(std::move(fps));
+    attributes.push_back(int_attribute("dragonfire:frame", m.frame));
+    attributes.push_back(text_attribute("dragonfire:version", DRAGONFIRE_VERSION));
+    attributes.push_back(text_attribute("dragonfire:scene_hash", m.scene_hash));
 }
 
 // One EXR channel beyond R G B A: its name (Nuke's layer.channel), its plane
@@ -301,30 +298,39 @@ void write_exr(const Image& image, AtomicFile& file, const ExrMetadata* metadata
         for (std::size_t k = 0; k < passes.size(); ++k)
             out[4 + k] = exr_value(passes[k].plane[i], passes[k].half, passes[k].signed_values);
     }
-    OIIO::ImageSpec spec(image.width, image.height, static_cast<int>(channels), OIIO::TypeDesc::HALF);
-    spec.channelnames = {"R", "G", "B", "A"};
-    spec.channelformats.assign(4, OIIO::TypeDesc::HALF);
+    EncodeRequest request;
+    request.format = "openexr";
+    request.width = image.width;
+    request.height = image.height;
+    request.channel_names = {"R", "G", "B", "A"};
+    request.storage = PixelType::half;
+    request.channel_types.assign(4, PixelType::half);
     for (const ExrPass& pass : passes) {
-        if (std::string_view(pass.name) == "Z") spec.z_channel = static_cast<int>(spec.channelnames.size());
-        spec.channelnames.emplace_back(pass.name);
-        spec.channelformats.push_back(pass.half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+        if (std::string_view(pass.name) == "Z") request.z_channel = static_cast<int>(request.channel_names.size());
+        request.channel_names.emplace_back(pass.name);
+        request.channel_types.push_back(pass.half ? PixelType::half : PixelType::float32);
     }
-    spec.alpha_channel = 3;
+    request.alpha_channel = 3;
     // All half: OpenImageIO wants no per-channel formats then.
-    if (std::all_of(spec.channelformats.begin(), spec.channelformats.end(),
-                    [](OIIO::TypeDesc t) { return t == OIIO::TypeDesc::HALF; }))
-        spec.channelformats.clear();
-    spec.attribute("oiio:ColorSpace", "Linear");
-    spec.attribute("compression", "zip");
+    if (std::all_of(request.channel_types.begin(), request.channel_types.end(),
+                    [](PixelType t) { return t == PixelType::half; }))
+        request.channel_types.clear();
+    request.attributes.push_back(text_attribute("oiio:ColorSpace", "Linear"));
+    request.attributes.push_back(text_attribute("compression", "zip"));
     // Rec. 709 primaries and D65 white: the linear RGB the splatter adds up.
-    const float chromaticities[8] = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};
-    spec.attribute("chromaticities", OIIO::TypeDesc(OIIO::TypeDesc::FLOAT, 8), chromaticities);
-    if (metadata) add_exr_metadata(spec, *metadata);
-    std::vector<unsigned char> exr = encode(file.target(), "EXR", "openexr", spec, OIIO::TypeDesc::FLOAT, data.data());
+    ImageAttribute chromaticities;
+    chromaticities.name = "chromaticities";
+    chromaticities.kind = ImageAttribute::Kind::floats;
+    chromaticities.floats = {0.64f, 0.33f, 0.30f, 0.60f, 0.15f, 0.06f, 0.3127f, 0.3290f};
+    request.attributes.push_back(std::move(chromaticities));
+    if (metadata) add_exr_metadata(request.attributes, *metadata);
+    request.pixel_type = PixelType::float32;
+    request.pixels = data.data();
+    std::vector<unsigned char> exr = encode("EXR", request, file.target());
     try {
         remove_exr_attribute(exr, "capDate");
     } catch (const std::runtime_error& error) {
-        fail("EXR", file.target(), "cannot remove OpenImageIO's time stamp", error.what());
+        fail("EXR", file.target(), std::string("cannot remove OpenImageIO's time stamp: ") + error.what());
     }
     file.write(exr.data(), exr.size());
 }

@@ -1,10 +1,10 @@
 #include "core/io/profile_image.h"
 
+#include "core/io/image_codec.h"
+
 #include "core/model/profile.h"
 #include "core/util/posix_file.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <array>
@@ -108,68 +108,6 @@ bool png_complete(const std::vector<unsigned char>& b)
     return false;
 }
 
-std::string one_line(std::string message)
-{
-    std::replace(message.begin(), message.end(), '\n', ' ');
-    std::replace(message.begin(), message.end(), '\r', ' ');
-    while (!message.empty() && message.back() == ' ') message.pop_back();
-    return message.empty() ? "unknown error" : message;
-}
-
-// Luminance of one pixel of `channels` (1 to 4) floats: gray, gray + alpha,
-// RGB (Rec. 709), RGBA; alpha scales it, so transparent is dark.
-float luminance(const float* p, int channels)
-{
-    switch (channels) {
-    case 1: return p[0];
-    case 2: return p[0] * p[1];
-    case 3: return 0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2];
-    default: return (0.2126f * p[0] + 0.7152f * p[1] + 0.0722f * p[2]) * p[3];
-    }
-}
-
-std::optional<Refusal> check_size(const OIIO::ImageSpec& spec, const std::string& name)
-{
-    const std::string bound = "an image of at most " + std::to_string(kMaxProfileImageSide) + " pixels a side and " +
-                              std::to_string(kMaxProfileImagePixels) + " pixels";
-    if (spec.depth != 1) return refuse(name + " is a volume of depth " + std::to_string(spec.depth), "a 2D image");
-    if (spec.nchannels < 1) return refuse(name + " has no channel", "a grayscale image");
-    if (spec.width < 1 || spec.height < 1 || spec.width > kMaxProfileImageSide || spec.height > kMaxProfileImageSide ||
-        std::uint64_t(spec.width) * std::uint64_t(spec.height) > kMaxProfileImagePixels) {
-        return refuse(name + " is " + std::to_string(spec.width) + "x" + std::to_string(spec.height) + " pixels", bound);
-    }
-    return std::nullopt;
-}
-
-// The image's luminance, rows top first, read a band of rows at a time (a
-// row of tiles for tiled files: OpenImageIO reads those only as tiles).
-std::variant<std::vector<float>, Refusal> read_luminance(OIIO::ImageInput& in, const std::string& name)
-{
-    const OIIO::ImageSpec& spec = in.spec();
-    const int channels = std::min(spec.nchannels, 4);
-    const std::size_t width = static_cast<std::size_t>(spec.width);
-    const int band = spec.tile_width > 0 ? std::max(spec.tile_height, 1)
-                                         : std::max(1, static_cast<int>((1u << 20) / width));
-    std::vector<float> gray(width * static_cast<std::size_t>(spec.height));
-    std::vector<float> pixels;
-    for (int row = 0; row < spec.height; row += band) {
-        const int rows = std::min(band, spec.height - row);
-        pixels.resize(width * static_cast<std::size_t>(rows) * static_cast<std::size_t>(channels));
-        const int y = spec.y + row;
-        const bool ok = spec.tile_width > 0
-                            ? in.read_tiles(0, 0, spec.x, spec.x + spec.width, y, y + rows, spec.z, spec.z + 1, 0,
-                                            channels, OIIO::TypeDesc::FLOAT, pixels.data())
-                            : in.read_scanlines(0, 0, y, y + rows, spec.z, 0, channels, OIIO::TypeDesc::FLOAT,
-                                                pixels.data());
-        if (!ok) return refuse("cannot decode " + name + ": " + one_line(in.geterror()), "a readable image");
-        float* out = gray.data() + static_cast<std::size_t>(row) * width;
-        for (std::size_t i = 0; i < width * static_cast<std::size_t>(rows); ++i) {
-            out[i] = luminance(pixels.data() + i * static_cast<std::size_t>(channels), channels);
-        }
-    }
-    return gray;
-}
-
 std::variant<std::vector<float>, Refusal> decode_profile(const std::filesystem::path& file)
 {
     auto bytes = read_bytes(file);
@@ -182,24 +120,19 @@ std::variant<std::vector<float>, Refusal> decode_profile(const std::filesystem::
         return refuse("cannot decode " + name + ": the PNG is truncated (a chunk runs past the end, or no IEND chunk)",
                       "a complete PNG file");
     }
-    std::unique_ptr<OIIO::ImageInput> in = OIIO::ImageInput::create(*format);
-    if (!in || !in->supports("ioproxy")) {
-        return refuse("cannot decode " + name + ": no OpenImageIO reader for it", "a grayscale image file");
+    DecodeLimits limits;
+    limits.max_side = kMaxProfileImageSide;
+    limits.max_pixels = kMaxProfileImagePixels;
+    limits.readable = "a readable " + std::string(kFormats);
+    DecodeResult decoded;
+    try {
+        decoded = image_codec().decode_luminance(*format, data.data(), data.size(), file.string(), name, limits);
+    } catch (const std::exception& error) {  // the command's codec module did not load
+        return refuse("cannot decode " + name + ": " + error.what(), "a grayscale image file");
     }
-    // Decoding from memory: OpenImageIO opens no path itself.
-    OIIO::Filesystem::IOMemReader memory(data.data(), data.size());
-    OIIO::Filesystem::IOProxy* proxy = &memory;
-    OIIO::ImageSpec config, spec;
-    config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy);
-    if (!in->open(file.string(), spec, config)) {
-        return refuse("cannot decode " + name + ": " + one_line(in->geterror()), "a readable " + std::string(kFormats));
-    }
-    if (auto refusal = check_size(in->spec(), name)) return std::move(*refusal);
-    const std::size_t width = static_cast<std::size_t>(in->spec().width);
-    auto gray = read_luminance(*in, name);
-    in->close();
-    if (auto* refusal = std::get_if<Refusal>(&gray)) return std::move(*refusal);
-    std::vector<float> profile = profile_from_rows(std::get<std::vector<float>>(gray), width);
+    if (const auto* refusal = std::get_if<DecodeRefusal>(&decoded)) return refuse(refusal->message, refusal->expected);
+    const DecodedImage& gray = std::get<DecodedImage>(decoded);
+    std::vector<float> profile = profile_from_rows(gray.luminance, static_cast<std::size_t>(gray.width));
     if (profile.empty()) {
         return refuse(name + " has no lit pixel", "a bright flame silhouette on a dark background");
     }

@@ -27,3 +27,15 @@ foreach(header IN LISTS headers)
 endforeach()
 # The installed command runs from the prefix (a shared library is found by its RPATH).
 run("installed dragonfire --version" "${PREFIX}/bin/dragonfire" --version)
+# It writes images through its codec module, installed in lib*/dragonfire/.
+file(GLOB codec "${PREFIX}/lib*/dragonfire/dragonfire_image_codec.so")
+if(NOT codec)
+  message(FATAL_ERROR "cmake --install did not install the image codec module (lib/dragonfire/dragonfire_image_codec.so)")
+endif()
+set(frames "${PREFIX}/consumer_frames")
+run("installed dragonfire simulate" "${PREFIX}/bin/dragonfire" simulate "${PREFIX}/share/dragonfire/scenes/campfire.json"
+    -o "${frames}" --frames 1 -q --backend serial)
+if(NOT EXISTS "${frames}/frames/frame.0001.png")
+  message(FATAL_ERROR "the installed dragonfire wrote no frames/frame.0001.png into ${frames}")
+endif()
+file(REMOVE_RECURSE "${frames}")

@@ -1,0 +1,59 @@
+// The command's image codec module (cli/image_codec_loader.cpp): OpenImageIO
+// loads with the first image, not at the start of every run, and a missing
+// module is one clear line with no frame written.
+#include "tests/run_program.h"
+#include "tests/temp_dir.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+using dragonfire::testing::run_program;
+using dragonfire::testing::TempDir;
+
+const std::string kScene = std::string(DRAGONFIRE_SOURCE_DIR) + "/scenes/campfire.json";
+
+// The command's stderr with the dynamic loader's list of the files it opened.
+std::string loaded_files(const std::vector<std::string>& args)
+{
+    std::vector<std::string> all{"LD_DEBUG=files", DRAGONFIRE_CLI};
+    all.insert(all.end(), args.begin(), args.end());
+    return run_program("/usr/bin/env", all).err;
+}
+
+TEST(ImageCodecModule, OpenImageIOLoadsWithTheFirstImageOnly)
+{
+#ifdef DRAGONFIRE_SHARED_LIBRARY
+    GTEST_SKIP() << "a shared libdragonfire links OpenImageIO itself";
+#endif
+    const TempDir dir;
+    const std::string validate = loaded_files({"validate", kScene});
+    EXPECT_EQ(validate.find("libOpenImageIO"), std::string::npos) << validate.substr(0, 2000);
+    const std::string skeleton =
+        loaded_files({"simulate", kScene, "-o", (dir / "skeleton").string(), "--frames", "2", "--skeleton-only", "-q"});
+    EXPECT_EQ(skeleton.find("libOpenImageIO"), std::string::npos);
+    const std::string frames = loaded_files({"simulate", kScene, "-o", (dir / "frames").string(), "--frames", "1", "-q"});
+    EXPECT_NE(frames.find("dragonfire_image_codec.so"), std::string::npos);
+    EXPECT_NE(frames.find("libOpenImageIO"), std::string::npos);
+    EXPECT_TRUE(fs::exists(dir / "frames" / "frames" / "frame.0001.png"));
+}
+
+TEST(ImageCodecModule, AMissingModuleIsOneLineAndNoFrame)
+{
+    const TempDir dir;
+    const fs::path alone = dir / "dragonfire";  // the command without the module beside it
+    fs::copy_file(DRAGONFIRE_CLI, alone);
+    const auto run = run_program(alone.string(), {"simulate", kScene, "-o", (dir / "out").string(), "--frames", "1", "-q"});
+    EXPECT_EQ(run.status, 1) << run.err;
+    EXPECT_NE(run.err.find("the image codec module dragonfire_image_codec.so is missing"), std::string::npos) << run.err;
+    EXPECT_EQ(run.err.find('\n'), run.err.size() - 1) << run.err;
+    EXPECT_FALSE(fs::exists(dir / "out" / "frames" / "frame.0001.png"));
+    // What needs no image still runs.
+    EXPECT_EQ(run_program(alone.string(), {"validate", kScene}).status, 0);
+}
+
+}  // namespace
