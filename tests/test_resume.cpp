@@ -8,6 +8,7 @@
 #include "core/io/stats_writer.h"
 
 #include "tests/run_program.h"
+#include "tests/small_campfire.h"
 #include "tests/temp_dir.h"
 #include "tests/text_files.h"
 
@@ -35,19 +36,14 @@ using dragonfire::testing::TempDir;
 constexpr int kFrames = 16;
 constexpr const char* kEvery = "4";
 
-// The shipped campfire (smoke, level-2 turbulence, separation, coherent
-// particles), shorter, smaller and with fewer particles.
+// The small campfire, kFrames long; another seed with seed_offset.
 std::string write_campfire(const TempDir& dir, int seed_offset = 0)
 {
-    Json scene = Json::parse(read_text(fs::path(DRAGONFIRE_SOURCE_DIR) / "scenes" / "campfire.json"));
-    scene["frames"] = kFrames;
-    scene["fire"]["particles_per_segment"] = 300;
-    scene["render"]["width"] = 160;
-    scene["render"]["height"] = 120;
-    if (seed_offset != 0) scene["seed"] = scene.value("seed", 1) + seed_offset;
-    const fs::path file = dir / ("campfire" + std::to_string(seed_offset) + ".json");
-    std::ofstream(file) << scene.dump(2);
-    return file.string();
+    dragonfire::testing::SmallCampfire campfire;
+    campfire.file = "campfire" + std::to_string(seed_offset) + ".json";
+    campfire.frames = kFrames;
+    campfire.seed_offset = seed_offset;
+    return dragonfire::testing::write_small_campfire(dir, campfire);
 }
 
 std::vector<std::string> simulate_args(const std::string& scene, const fs::path& out, const std::string& backend,

@@ -7,6 +7,7 @@
 #include "core/io/stats_writer.h"
 
 #include "tests/run_program.h"
+#include "tests/small_campfire.h"
 #include "tests/temp_dir.h"
 #include "tests/text_files.h"
 
@@ -29,18 +30,15 @@ using dragonfire::testing::TempDir;
 
 constexpr int kFrames = 14;
 
-// The shipped campfire (smoke, turbulence, separation, coherent particles), small.
+// The small campfire, kFrames long, with an EXR beside each PNG.
 std::string write_campfire(const TempDir& dir)
 {
-    Json scene = Json::parse(read_text(fs::path(DRAGONFIRE_SOURCE_DIR) / "scenes" / "campfire.json"));
-    scene["frames"] = kFrames;
-    scene["fire"]["particles_per_segment"] = 300;
-    scene["render"]["width"] = 120;
-    scene["render"]["height"] = 90;
-    scene["render"]["exr"] = true;
-    const fs::path file = dir / "campfire.json";
-    std::ofstream(file) << scene.dump(2);
-    return file.string();
+    dragonfire::testing::SmallCampfire campfire;
+    campfire.frames = kFrames;
+    campfire.width = 120;
+    campfire.height = 90;
+    campfire.exr = true;
+    return dragonfire::testing::write_small_campfire(dir, campfire);
 }
 
 std::string describe(const ProgramRun& r)
