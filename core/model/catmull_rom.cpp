@@ -28,20 +28,16 @@ glm::vec3 catmull_rom(const glm::vec3& p0, const glm::vec3& p1, const glm::vec3&
     return catmull_rom(CurvePiece{p0, p1, p2, p3}, catmull_rom_weights(tension, t));
 }
 
-std::span<const CatmullRomWeights> CurveSamples::weights_for(float tension, int samples)
+void CurveSamples::use_parameters(float tension, int samples)
 {
     const std::size_t n = static_cast<std::size_t>(samples);
-    if (weights_.size() != n || weights_tension_ != tension) {
-        weights_.resize(n);
-        w0_.resize(n), w2_.resize(n), w3_.resize(n);
-        for (std::size_t k = 0; k < n; ++k) {
-            weights_[k] = catmull_rom_weights(tension, float(k) / float(samples - 1));
-            w0_[k] = weights_[k].w0, w2_[k] = weights_[k].w2, w3_[k] = weights_[k].w3;
-        }
-        weights_tension_ = tension;
-        for (auto* v : {&piece_.x, &piece_.y, &piece_.z, &piece_.chord}) v->resize(n);
+    if (w0_.size() == n && tension_ == tension) return;
+    for (auto* v : {&w0_, &w2_, &w3_, &piece_.x, &piece_.y, &piece_.z, &piece_.chord}) v->resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+        const CatmullRomWeights w = catmull_rom_weights(tension, float(k) / float(samples - 1));
+        w0_[k] = w.w0, w2_[k] = w.w2, w3_[k] = w.w3;
     }
-    return weights_;
+    tension_ = tension;
 }
 
 // Each coordinate as catmull_rom(c, w) computes it, p1 + w0 (p0 - p1) + w2
@@ -49,7 +45,7 @@ std::span<const CatmullRomWeights> CurveSamples::weights_for(float tension, int 
 // the bits are the same.
 const CurveSamples::Piece& CurveSamples::sample_piece(const CurvePiece& c, bool end_at_p2)
 {
-    const std::size_t n = weights_.size();
+    const std::size_t n = w0_.size();
     float* const x = piece_.x.data();
     float* const y = piece_.y.data();
     float* const z = piece_.z.data();
@@ -86,23 +82,19 @@ CurvePiece curve_piece(std::span<const glm::vec3> points, std::size_t i)
     return {p0, p1, p2, p3};
 }
 
-float piece_length(const CurvePiece& c, std::span<const CatmullRomWeights> weights)
+float CurveSamples::piece_length(const CurvePiece& c)
 {
+    const Piece& piece = sample_piece(c, false);
     float length = 0.0f;
-    glm::vec3 prev = c.p1;
-    for (std::size_t k = 1; k < weights.size(); ++k) {
-        const glm::vec3 p = catmull_rom(c, weights[k]);
-        length += glm::length(p - prev);
-        prev = p;
-    }
+    for (std::size_t k = 1; k < w0_.size(); ++k) length += piece.chord[k];
     return length;
 }
 
 float piece_length(const CurvePiece& c, float tension, int samples)
 {
-    std::vector<CatmullRomWeights> weights(static_cast<std::size_t>(samples));
-    for (int k = 0; k < samples; ++k) weights[std::size_t(k)] = catmull_rom_weights(tension, float(k) / float(samples - 1));
-    return piece_length(c, weights);
+    CurveSamples scratch;
+    scratch.use_parameters(tension, samples);
+    return scratch.piece_length(c);
 }
 
 void sample_curve(std::span<const glm::vec3> points, float tension, int samples, CurveSamples& out,
@@ -112,7 +104,7 @@ void sample_curve(std::span<const glm::vec3> points, float tension, int samples,
     if (points.empty()) return;
     last = std::min(last, points.size() - 1);
     first = std::min(first, last);
-    out.weights_for(tension, samples);
+    out.use_parameters(tension, samples);
     const std::size_t per_piece = static_cast<std::size_t>(samples - 1);
     const std::size_t count = (last - first) * per_piece + 1;
     out.position.resize(count);
@@ -137,7 +129,7 @@ void sample_curve(std::span<const glm::vec3> points, float tension, int samples,
 float sampled_length(std::span<const glm::vec3> points, float tension, int samples, CurveSamples& scratch)
 {
     if (points.empty()) return 0.0f;
-    scratch.weights_for(tension, samples);
+    scratch.use_parameters(tension, samples);
     float length = 0.0f;
     for (std::size_t i = 0; i + 1 < points.size(); ++i) {
         const CurveSamples::Piece& piece = scratch.sample_piece(curve_piece(points, i), true);
@@ -231,14 +223,8 @@ float spline_length(const Spline& spline, float tension, int samples, ResampleSc
     float length = 0.0f;
     spline_positions(spline, scratch.positions);
     const std::span<const glm::vec3> all(scratch.positions);
-    scratch.samples.weights_for(tension, samples);
-    for (std::size_t i = 0; i + 1 < all.size(); ++i) {
-        // piece_length's sum: its last sample is the formula's p(1)
-        const CurveSamples::Piece& piece = scratch.samples.sample_piece(curve_piece(all, i), false);
-        float piece_sum = 0.0f;
-        for (int k = 1; k < samples; ++k) piece_sum += piece.chord[std::size_t(k)];
-        length += piece_sum;
-    }
+    scratch.samples.use_parameters(tension, samples);
+    for (std::size_t i = 0; i + 1 < all.size(); ++i) length += scratch.samples.piece_length(curve_piece(all, i));
     return length;
 }
 

@@ -26,7 +26,7 @@ CurvePiece curve_piece(std::span<const glm::vec3> points, std::size_t i);
 
 // Eq. 4.6's weights of p0, p2 and p3 (relative to p1) at parameter t. They
 // depend on t and the tension only, so curves sampled at the same parameters
-// compute them once (CurveSamples::weights_for) and give the same bits as
+// compute them once (CurveSamples::use_parameters) and give the same bits as
 // catmull_rom().
 struct CatmullRomWeights {
     float w0, w2, w3;
@@ -35,9 +35,8 @@ CatmullRomWeights catmull_rom_weights(float tension, float t);
 glm::vec3 catmull_rom(const CurvePiece& piece, const CatmullRomWeights& w);
 
 // Eq. 4.7 over one piece with `samples` evenly spaced parameter values
-// (weights: catmull_rom_weights at k / (samples - 1) for k < samples).
+// (CurveSamples::piece_length with scratch of its own).
 float piece_length(const CurvePiece& piece, float tension, int samples);
-float piece_length(const CurvePiece& piece, std::span<const CatmullRomWeights> weights);
 
 // Dense samples along a polyline's curve, pieces [first, last) (default: all):
 // `samples` per piece, with the cumulative arc length at each sample (from
@@ -52,9 +51,10 @@ struct CurveSamples {
         arc_length.clear();
         piece_param.clear();
     }
-    // The weights at k / (samples - 1), k < samples, kept while tension and
-    // samples stay the same (every curve of a frame).
-    std::span<const CatmullRomWeights> weights_for(float tension, int samples);
+    // Samples k / (samples - 1), k < samples, of each piece at this tension
+    // for what follows; the weights are kept while both stay the same (every
+    // curve of a frame).
+    void use_parameters(float tension, int samples);
 
     // One piece's samples k = 1 .. samples - 1, by coordinate, and the chord
     // from each to the one before (k = 0 is p1): the loops of sample_curve
@@ -65,17 +65,19 @@ struct CurveSamples {
     };
     const Piece& sample_piece(const CurvePiece& c, bool end_at_p2);
 
+    // Eq. 4.7 over one piece: the sum of its chords, the formula's p(1) last.
+    float piece_length(const CurvePiece& c);
+
 private:
-    std::vector<CatmullRomWeights> weights_;
-    std::vector<float> w0_, w2_, w3_;  // weights_ by coefficient
-    float weights_tension_ = 0.0f;
+    std::vector<float> w0_, w2_, w3_;  // catmull_rom_weights at each sample
+    float tension_ = 0.0f;
     Piece piece_;
 };
 void sample_curve(std::span<const glm::vec3> points, float tension, int samples, CurveSamples& out,
                   std::size_t first = 0, std::size_t last = static_cast<std::size_t>(-1));
 
 // The arc length sample_curve's samples end at, bit for bit, without storing
-// them (only scratch's weights are used).
+// them (scratch's weights and piece are used).
 float sampled_length(std::span<const glm::vec3> points, float tension, int samples, CurveSamples& scratch);
 
 // Locates arc length s on the samples: index i of the sample at or before s and
