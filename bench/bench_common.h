@@ -23,6 +23,11 @@ struct NamedBackend {
 };
 const std::vector<NamedBackend>& backends();
 
+// Those names without starting any backend (for registering benchmarks
+// before main), and the started backend of one (null: it cannot start here).
+std::vector<std::string> backend_labels();
+Backend* find_backend(const std::string& label);
+
 // The thesis' extreme case: one gently curved vertical spline of ~0.8 m with
 // 15 segments, its arc table built by the core, the default flame profile.
 struct FireWorkload {

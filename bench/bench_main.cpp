@@ -45,6 +45,21 @@ const std::vector<NamedBackend>& backends()
     return list;
 }
 
+std::vector<std::string> backend_labels()
+{
+    std::vector<std::string> labels = available_backends();
+    for (const std::string& name : available_backends())
+        if (name == "openmp") labels.push_back("openmp-1thread");
+    return labels;
+}
+
+Backend* find_backend(const std::string& label)
+{
+    for (const NamedBackend& b : backends())
+        if (b.name == label) return b.backend;
+    return nullptr;
+}
+
 FireWorkload thesis_fire(std::uint32_t candidates_per_segment)
 {
     // End points every 0.8 / 15 m up a spline that leans and sways a little,

@@ -9,7 +9,6 @@
 // Items are the puffs alive. With smoke off neither runs (Simulation::step).
 #include "bench/bench_common.h"
 
-#include "backends/registry.h"
 #include "backends/serial/serial_backend.h"
 #include "core/render/camera.h"
 #include "core/render/smoke_composite.h"
@@ -67,9 +66,7 @@ SmokeSystem warm(const Scene& scene, const std::vector<Spline>& splines, Backend
 
 void step(benchmark::State& state, const std::string& label, float rate)
 {
-    Backend* backend = nullptr;
-    for (const NamedBackend& b : backends())
-        if (b.name == label) backend = b.backend;
+    Backend* backend = find_backend(label);
     if (backend == nullptr) {
         state.SkipWithError(("backend " + label + " cannot start here").c_str());
         return;
@@ -88,10 +85,7 @@ void step(benchmark::State& state, const std::string& label, float rate)
 
 // Registered at start-up by name (no backend is started before main).
 const bool registered = [] {
-    std::vector<std::string> labels = available_backends();
-    for (const std::string& name : available_backends())
-        if (name == "openmp") labels.push_back("openmp-1thread");
-    for (const std::string& label : labels)
+    for (const std::string& label : backend_labels())
         for (const int rate : {60, 600})
             benchmark::RegisterBenchmark(("smoke/step/" + label + "/" + std::to_string(rate)).c_str(),
                                          [label, rate](benchmark::State& s) { step(s, label, float(rate)); })

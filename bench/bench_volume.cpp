@@ -5,7 +5,6 @@
 // particles.
 #include "bench/bench_common.h"
 
-#include "backends/registry.h"
 #include "backends/serial/serial_backend.h"
 #include "core/model/scene.h"
 #include "core/render/volume_grid.h"
@@ -59,13 +58,6 @@ const VolumeWorkload& many_particles()
     return w;
 }
 
-Backend* find_backend(const std::string& label)
-{
-    for (const NamedBackend& b : backends())
-        if (b.name == label) return b.backend;
-    return nullptr;
-}
-
 void run(benchmark::State& state, const std::string& label, const VolumeWorkload& w)
 {
     Backend* backend = find_backend(label);
@@ -84,10 +76,7 @@ void run(benchmark::State& state, const std::string& label, const VolumeWorkload
 
 // Registered at start-up by name (no backend is started before main).
 const bool registered = [] {
-    std::vector<std::string> labels = available_backends();
-    for (const std::string& name : available_backends())
-        if (name == "openmp") labels.push_back("openmp-1thread");
-    for (const std::string& label : labels) {
+    for (const std::string& label : backend_labels()) {
         benchmark::RegisterBenchmark(("volume/" + label + "/campfire").c_str(),
                                      [label](benchmark::State& s) { run(s, label, campfire()); })
             ->UseManualTime()
