@@ -131,26 +131,26 @@ void SmokeSystem::advance(const Scene& scene, double t, Backend& backend)
     const float h = static_cast<float>(dt / substeps);
     const float inv_dt = static_cast<float>(scene.fps);
     backend.for_each_block(n, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-        const glm::vec3 start(p.x[i], p.y[i], p.z[i]);
-        glm::vec3 q = start;
-        float age = p.age[i];
-        for (int k = 0; k < substeps; ++k) {
-            const float ts = static_cast<float>(t + k * double(h));
-            const glm::vec3 up(p.spread_x[i], 1.0f, p.spread_z[i]);
-            q += h * air_velocity(d, winds_, q, ts) + rise_distance(d, age, h) * up;
-            age += h;
+        for (std::size_t i = begin; i < end; ++i) {
+            const glm::vec3 start(p.x[i], p.y[i], p.z[i]);
+            glm::vec3 q = start;
+            float age = p.age[i];
+            for (int k = 0; k < substeps; ++k) {
+                const float ts = static_cast<float>(t + k * double(h));
+                const glm::vec3 up(p.spread_x[i], 1.0f, p.spread_z[i]);
+                q += h * air_velocity(d, winds_, q, ts) + rise_distance(d, age, h) * up;
+                age += h;
+            }
+            const glm::vec3 v = (q - start) * inv_dt;
+            p.x[i] = q.x;
+            p.y[i] = q.y;
+            p.z[i] = q.z;
+            p.vx[i] = v.x;
+            p.vy[i] = v.y;
+            p.vz[i] = v.z;
+            p.age[i] = age;
+            update_look(p, i, growth);
         }
-        const glm::vec3 v = (q - start) * inv_dt;
-        p.x[i] = q.x;
-        p.y[i] = q.y;
-        p.z[i] = q.z;
-        p.vx[i] = v.x;
-        p.vy[i] = v.y;
-        p.vz[i] = v.z;
-        p.age[i] = age;
-        update_look(p, i, growth);
-    }
     });
 }
 
