@@ -87,7 +87,6 @@ int run_render(const SimulateOptions& options)
     std::signal(SIGXFSZ, SIG_IGN);
     const InterruptWatch interrupt_watch;
     FrameWriter writer(options.output, kinds, scene->render.background);
-    writer.use_backend(*backend);
     const OutputLayout& layout = writer.layout();
 
     // 3. Every frame independently: its two skeletons in, its files out.

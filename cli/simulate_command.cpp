@@ -114,7 +114,6 @@ int run_simulate(const SimulateOptions& options)
     std::signal(SIGXFSZ, SIG_IGN);
     const InterruptWatch interrupt_watch;
     FrameWriter writer(options.output, kinds, scene->render.background, options.resume);
-    writer.use_backend(*backend);  // rasterizes --volumes
     const OutputLayout& layout = writer.layout();
     if (options.verbose && writer.stale_temporaries_removed() > 0) {
         print_note("removed " + std::to_string(writer.stale_temporaries_removed()) + " stale temporary files");

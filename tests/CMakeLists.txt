@@ -42,6 +42,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_smoke.cpp
   test_vdb_writer.cpp
   test_volume.cpp
+  test_volume_render.cpp
   test_wind.cpp
 )
 add_executable(dragonfire_tests ${DRAGONFIRE_TEST_SOURCES})

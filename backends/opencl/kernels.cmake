@@ -7,4 +7,5 @@ set(DRAGONFIRE_OPENCL_KERNELS
   splat.cl
   scan.cl
   volume.cl
+  march.cl
 )

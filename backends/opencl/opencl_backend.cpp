@@ -134,6 +134,7 @@ public:
     void splat(const FireParticles& particles, const df_render_params& params, Image& image) override;
     void rasterize(const FireParticles& fire, const SmokeParticles& smoke, const df_volume_params& params,
                    VolumeGrid& grid) override;
+    void march(const VolumeMedium& medium, const df_render_params& params, Image& image) override;
     std::uint64_t take_transfer_bytes() override { return std::exchange(transfer_bytes_, 0); }
 
     std::uint64_t buffer_allocations() const override { return allocations_; }
@@ -190,6 +191,13 @@ private:
     {
         cl_mem mem = array.mem.get();
         cl_check(clSetKernelArg(k.get(), index, sizeof(cl_mem), &mem), "clSetKernelArg");
+    }
+    // Every argument of k, in order.
+    template <typename... Values>
+    void args(const ClKernel& k, Values&... values)
+    {
+        cl_uint index = 0;
+        (arg(k, index++, values), ...);
     }
 
     ClDeviceInfo device_;
@@ -264,6 +272,13 @@ private:
     std::size_t volume_group_ = 64;
     DeviceArray volume_fire_in_[7], volume_smoke_in_[4], volume_sums_;
     std::vector<df_i64> volume_sums_host_;
+    // Ray marching (march.cl), built on first use: the medium, its bricks,
+    // the pixels and their passes.
+    ClProgram march_program_;
+    ClKernel march_pixels_;
+    std::size_t march_group_ = 64;
+    DeviceArray march_fire_, march_soot_, march_bricks_, march_rgba_, march_passes_;
+    std::vector<float> march_passes_host_;
 
     std::uint64_t transfer_bytes_ = 0;
     std::uint64_t allocations_ = 0;
@@ -472,6 +487,7 @@ std::uint64_t OpenCLBackendImpl::buffer_bytes() const
     for (const DeviceArray& a : volume_fire_in_) add(a);
     for (const DeviceArray& a : volume_smoke_in_) add(a);
     add(volume_sums_);
+    for (const DeviceArray* a : {&march_fire_, &march_soot_, &march_bricks_, &march_rgba_, &march_passes_}) add(*a);
     return total;
 }
 
@@ -762,6 +778,43 @@ void OpenCLBackendImpl::rasterize(const FireParticles& fire, const SmokeParticle
     volume_sums_host_.resize(voxels * DF_VOLUME_SUMS);
     download(volume_sums_, volume_sums_host_.data(), sum_bytes);
     finish_volume(volume_sums_host_.data(), params, grid, 0, voxels);
+}
+
+// Ray march -----------------------------------------------------------------
+
+void OpenCLBackendImpl::march(const VolumeMedium& medium, const df_render_params& params, Image& image)
+{
+    begin_march_image(params, medium.params, image);
+    const std::size_t pixels = image.pixels();
+    if (pixels == 0) return;
+    if (pixels * 6 > 0xffffffffu) throw BackendError("OpenCL march: image too large for 32-bit indexing");
+    if (!march_program_) {
+        march_program_ = build_embedded("march.cl", "");
+        march_pixels_ = kernel(march_program_, "df_march_pixels");
+        std::size_t limit = 1;
+        clGetKernelWorkGroupInfo(march_pixels_.get(), device_.device, CL_KERNEL_WORK_GROUP_SIZE, sizeof limit, &limit,
+                                 nullptr);
+        march_group_ = group_size_for(limit);
+    }
+    const bool passes = medium.params.passes != 0;
+    const ClKernel& k = march_pixels_;
+    upload(march_fire_, medium.fire.data(), medium.fire.size() * sizeof(float));
+    upload(march_soot_, medium.soot.data(), medium.soot.size() * sizeof(float));
+    upload(march_bricks_, medium.bricks.data(), medium.bricks.size());
+    reserve(march_rgba_, pixels * 4 * sizeof(float));
+    reserve(march_passes_, passes ? pixels * 6 * sizeof(float) : 0);
+    const cl_uint count = static_cast<cl_uint>(pixels);
+    args(k, march_fire_, march_soot_, march_bricks_, medium.params, params, count, march_rgba_, march_passes_);
+    launch(k, pixels, march_group_, "clEnqueueNDRangeKernel df_march_pixels");
+    download(march_rgba_, image.rgba.data(), pixels * 4 * sizeof(float));
+    if (!passes) return;
+    march_passes_host_.resize(pixels * 6);
+    download(march_passes_, march_passes_host_.data(), pixels * 6 * sizeof(float));
+    const float* plane = march_passes_host_.data();
+    std::copy(plane, plane + pixels, image.depth.begin());
+    std::copy(plane + pixels, plane + 2 * pixels, image.temperature.begin());
+    std::copy(plane + 2 * pixels, plane + 5 * pixels, image.emission.begin());
+    std::copy(plane + 5 * pixels, plane + 6 * pixels, image.smoke.begin());
 }
 
 // Splat ---------------------------------------------------------------------

@@ -1,5 +1,6 @@
 #include "backends/openmp/openmp_backend.h"
 
+#include "backends/march_rows.h"
 #include "backends/splat_accumulate.h"
 #include "backends/volume_accumulate.h"
 
@@ -387,6 +388,17 @@ public:
             const std::size_t first = static_cast<std::size_t>(b) * kItems;
             body(first, std::min(n, first + kItems));
         }
+    }
+
+    // Ray march: rows in blocks of four, handed to whichever thread is free
+    // (rays through the fire cost far more than rays past it).
+    void march(const VolumeMedium& medium, const df_render_params& params, Image& image) override
+    {
+        begin_march_image(params, medium.params, image);
+        constexpr int kRows = 4;
+        const int blocks = (image.height + kRows - 1) / kRows;
+#pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (blocks > 1)
+        for (int b = 0; b < blocks; ++b) march_rows(medium, params, image, b * kRows, std::min(image.height, (b + 1) * kRows));
     }
 
     void integrate(const PointArrays& p, const df_integrate_params& params, std::span<const df_wind> winds) override

@@ -1,5 +1,7 @@
 #include "backends/serial/serial_backend.h"
 
+#include "backends/march_rows.h"
+
 #include "kernels/df_fire.h"
 #include "kernels/df_integrate.h"
 
@@ -54,6 +56,12 @@ public:
                    VolumeGrid& grid) override
     {
         rasterize_serial(fire, smoke, params, grid);
+    }
+
+    void march(const VolumeMedium& medium, const df_render_params& params, Image& image) override
+    {
+        begin_march_image(params, medium.params, image);
+        march_rows(medium, params, image, 0, image.height);
     }
 };
 

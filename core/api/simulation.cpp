@@ -183,7 +183,6 @@ void Simulation::write_frame(const std::string& out_dir, const FrameOutputs& out
         }
         if (found == data_->writers.end()) {
             found = data_->writers.try_emplace(folder, folder, kinds, data_->scene.render.background).first;
-            found->second.use_backend(*data_->backend);  // rasterizes the volumes
         }
         core::StatsLineExtras extras;
         extras.backend = data_->backend->name();

@@ -128,22 +128,16 @@ const FrameStats& FrameWriter::write(Simulation& simulation, Image& image, int f
             extras.timings_ms.emplace_back("write_particles", milliseconds_since(write_start));
         }
         if (kinds_.volumes) {
-            if (volume_backend_ == nullptr)
-                throw std::runtime_error("volumes asked for without a backend to rasterize them (FrameWriter::use_backend)");
             const Scene& scene = simulation.scene();
-            const Clock::time_point raster_start = Clock::now();
-            const df_volume_params params =
-                volume_params(scene, simulation.time(), simulation.fire(), simulation.smoke());
-            volume_backend_->rasterize(simulation.fire(), simulation.smoke(), params, volume_);
-            extras.timings_ms.emplace_back("rasterize", milliseconds_since(raster_start));
+            const VolumeGrid& grid = simulation.volume();  // the simulation times its rasterization
             const Clock::time_point write_start = Clock::now();
             VdbFrameInfo info;
             info.frame = frame;
             info.fps = scene.fps;
             info.scene_hash = scene_hash(scene);
             info.half = scene.volume.half;
-            info.ambient_temperature = params.ambient_temperature;
-            write_vdb(volume_, info, files.stage(layout_.volume_file(frame)));
+            info.ambient_temperature = grid.ambient_temperature;
+            write_vdb(grid, info, files.stage(layout_.volume_file(frame)));
             extras.timings_ms.emplace_back("write_volumes", milliseconds_since(write_start));
         }
         files.commit();

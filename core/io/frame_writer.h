@@ -24,7 +24,7 @@ struct FrameFileKinds {
     bool png = false;
     bool exr = false;
     bool particles = false;
-    bool volumes = false;  // volumes/fire.NNNN.vdb (needs use_backend)
+    bool volumes = false;  // volumes/fire.NNNN.vdb: the simulation's volume()
     bool images() const { return png || exr; }
     bool operator==(const FrameFileKinds&) const = default;
 };
@@ -46,10 +46,6 @@ public:
     // exception propagates.
     const FrameStats& write(Simulation& simulation, Image& image, int frame, StatsLineExtras& extras);
 
-    // The backend that rasterizes the volumes (kinds.volumes); it must
-    // outlive the writer.
-    void use_backend(Backend& backend) { volume_backend_ = &backend; }
-
     // stats.jsonl lines without their fsync, left to a sync_file_system() at
     // the end of the run (the skeleton pass writes no other frame files).
     void defer_stats_sync() { stats_->defer_sync(); }
@@ -67,8 +63,6 @@ private:
     std::optional<OutputFolderLock> lock_;
     std::size_t stale_removed_ = 0;
     std::optional<StatsLog> stats_;
-    Backend* volume_backend_ = nullptr;
-    VolumeGrid volume_;  // reused every frame
 };
 
 }  // namespace dragonfire::core

@@ -128,6 +128,17 @@ struct CameraSettings {
 // How a fire particle's temperature becomes colour (docs/rendering.md "Colour").
 enum class ColorMode { ramp, blackbody };
 
+// render.mode: splat the fire particles (thesis 4.8), or ray-march the
+// frame's volume grid (docs/rendering.md "Volume rendering").
+enum class RenderMode { splat, volume };
+
+// The ray marcher of render.mode "volume" (kernels/df_march.h).
+struct VolumeRenderSettings {
+    float step = 1.0f;                           // voxels between samples along a ray
+    AnimatedFloat density_absorption{0.1f};      // the fire's absorption per unit of its coverage
+    AnimatedFloat soot_absorption{1.0f};         // a puff's optical depth through its centre per unit of its density
+};
+
 struct RenderSettings {
     int width = 640;
     int height = 480;
@@ -143,6 +154,8 @@ struct RenderSettings {
     bool png = true;
     bool exr = false;
     bool passes = false;  // EXR passes: Z, temperature, motion, emission, smoke (docs/rendering.md "Passes")
+    RenderMode mode = RenderMode::splat;
+    VolumeRenderSettings volume;
 };
 
 // LF02's level-1 flow noise (docs/model.md "Noise levels"): a divergence-free

@@ -125,6 +125,7 @@ void VolumeGrid::reshape(const df_volume_params& params)
 {
     for (int a = 0; a < 3; ++a) origin[a] = params.origin[a];
     voxel_size = params.voxel_size;
+    ambient_temperature = params.ambient_temperature;
     volume_lattice_of(params, lattice);
     nx = std::max(params.nx, 0);
     ny = std::max(params.ny, 0);

@@ -31,6 +31,7 @@ struct VolumeTooLarge : std::runtime_error {
 struct VolumeGrid {
     float origin[3] = {0.0f, 0.0f, 0.0f};
     float voxel_size = 0.0f;
+    float ambient_temperature = 0.0f;  // K: T0, the temperature of voxels without fire
     std::int64_t lattice[3] = {0, 0, 0};
     int nx = 0, ny = 0, nz = 0;
     std::vector<float> density;      // fire particles per voxel (trilinear shares)

@@ -571,8 +571,27 @@ const Table& volume_table()
     return table;
 }
 
+using VR = VolumeRenderSettings;
+const Field kVolumeRenderFields[] = {
+    number<&VR::step>("step", closed(0.05, 4.0, "voxels"))
+        .about("", "voxels", "distance between a ray's samples; smaller is smoother and slower"),
+    number<&VR::density_absorption>("density_absorption", closed(0.0, 1000.0))
+        .about("", "", "how much the fire dims the light behind it, per unit of its coverage (0: it only glows)"),
+    number<&VR::soot_absorption>("soot_absorption", closed(0.0, 1e6))
+        .about("", "",
+               "a smoke puff's optical depth through its centre, per unit of its `density` (1: as the splatter "
+               "draws it)"),
+};
+
+const Table& volume_render_table()
+{
+    static const Table table("render.volume", kVolumeRenderFields, &prototype<VolumeRenderSettings>);
+    return table;
+}
+
 using R = RenderSettings;
 constexpr std::string_view kColorModes[] = {"ramp", "blackbody"};
+constexpr std::string_view kRenderModes[] = {"splat", "volume"};
 const Field* render_fields()
 {
     static const Field fields[] = {
@@ -605,10 +624,15 @@ const Field* render_fields()
             .about("", "",
                    "the EXR also holds the passes `Z` (m), `temperature.Y` (K), `motion.X`/`motion.Y` (pixels per "
                    "frame), `emission.R/G/B` and `smoke.A` (docs/rendering.md \"Passes\"); off: R G B A only"),
+        choice<&R::mode>("mode", kRenderModes, "a render mode")
+            .about("", "",
+                   "`splat`: the fire particles as soft discs (thesis 4.8); `volume`: emission-absorption ray "
+                   "marching of the frame's `volume` grid (docs/rendering.md \"Volume rendering\")"),
+        object<&R::volume>("volume", volume_render_table()).about("", "", "see `render.volume`"),
     };
     return fields;
 }
-constexpr std::size_t kRenderFieldCount = 14;
+constexpr std::size_t kRenderFieldCount = 16;
 
 const Table& table_of(std::string_view name);
 
@@ -708,7 +732,7 @@ std::vector<const Table*> all_tables()
             &table_of("fire"),     &noise_table(),        &flow_noise_table(),    &turbulence_table(),
             &smoke_table(),
             &table_of("emitters[i]"), &table_of("wind[i]"), &table_of("render"), &camera_table(),
-            &volume_table()};
+            &volume_render_table(), &volume_table()};
 }
 
 void read_object(Checker& c, const Json& v, const std::string& path, const Table& table, void* object)

@@ -7,6 +7,7 @@
 #include "core/model/smoke_particles.h"
 #include "core/render/image.h"
 #include "core/render/volume_grid.h"
+#include "core/render/volume_medium.h"
 #include "kernels/df_render.h"
 #include "kernels/df_types.h"
 
@@ -109,6 +110,15 @@ public:
     {
         (void)fire, (void)smoke, (void)params, (void)grid;
         throw BackendError("the " + name() + " backend cannot rasterize volumes (use serial, openmp or opencl)");
+    }
+
+    // Ray-marches the shaded medium (render.mode "volume", kernels/df_march.h)
+    // into image: resized to the camera's resolution, every pixel and, with
+    // medium.params.passes, every pass written; bit-identical on every backend.
+    virtual void march(const VolumeMedium& medium, const df_render_params& params, Image& image)
+    {
+        (void)medium, (void)params, (void)image;
+        throw BackendError("the " + name() + " backend cannot ray-march volumes (use serial, openmp or opencl)");
     }
 
     // Host work on independent items [0, n) (smoke puffs): body(begin, end) on

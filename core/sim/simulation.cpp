@@ -4,6 +4,7 @@
 #include "core/model/calibration.h"
 #include "core/render/camera.h"
 #include "core/render/smoke_composite.h"
+#include "core/sim/volume_render.h"
 #include "core/model/catmull_rom.h"
 #include "core/model/jitter.h"
 #include "core/model/profile.h"
@@ -82,6 +83,7 @@ void Simulation::step()
     const double t = time();
     stats_ = FrameStats{};
     separations_this_frame_ = 0;
+    volume_valid_ = false;
     backend_.take_transfer_bytes();  // count this frame's traffic only
 
     auto phase = Clock::now();
@@ -112,6 +114,10 @@ void Simulation::step()
 
 void Simulation::render(Image& image)
 {
+    if (scene_.render.mode == RenderMode::volume) {
+        render_volume(image);
+        return;
+    }
     const auto start = Clock::now();
     const df_render_params params = make_render_params(scene_, time());
     image.request.passes = scene_.render.passes;
@@ -128,6 +134,30 @@ void Simulation::render(Image& image)
     }
     stats_.timings_ms.emplace_back("render", ms_since(start));
     stats_.transfer_bytes += backend_.take_transfer_bytes();
+}
+
+// render.mode "volume": the medium's soot comes from the puffs, so there is
+// no separate smoke pass over the image.
+void Simulation::render_volume(Image& image)
+{
+    const VolumeGrid& grid = volume();
+    const auto start = Clock::now();
+    core::render_volume(scene_, time(), grid, smoke_.particles(), backend_, medium_, image);
+    stats_.timings_ms.emplace_back("render", ms_since(start));
+    stats_.transfer_bytes += backend_.take_transfer_bytes();
+}
+
+const VolumeGrid& Simulation::volume()
+{
+    if (!volume_valid_) {
+        const auto start = Clock::now();
+        const df_volume_params params = volume_params(scene_, time(), fire_, smoke_.particles());
+        backend_.rasterize(fire_, smoke_.particles(), params, volume_);
+        volume_valid_ = true;
+        stats_.timings_ms.emplace_back("rasterize", ms_since(start));
+        stats_.transfer_bytes += backend_.take_transfer_bytes();
+    }
+    return volume_;
 }
 
 // Step 1: every point moves by eq. 4.1 on the backend, then cools and ages.
@@ -827,6 +857,7 @@ void Simulation::save_state(std::vector<std::byte>& bytes) const
 
 void Simulation::restore_state(std::span<const std::byte> state)
 {
+    volume_valid_ = false;
     StateReader in(state);
     const std::int32_t frames_done = in.value<std::int32_t>();
     if (frames_done < 0) throw StateError("a negative frame count");
@@ -871,6 +902,7 @@ void Simulation::restore_state(std::span<const std::byte> state)
 
 void Simulation::restore_frame(std::span<const std::byte> previous, std::span<const std::byte> current)
 {
+    volume_valid_ = false;
     // Frame N - 1's fire records, rebuilt from its skeleton, are what frame
     // N's coherent particles and velocities link to.
     Simulation before(scene_, backend_);

@@ -7,6 +7,8 @@
 #include "core/model/catmull_rom.h"
 #include "core/model/fire_particles.h"
 #include "core/render/image.h"
+#include "core/render/volume_grid.h"
+#include "core/render/volume_medium.h"
 #include "core/model/scene.h"
 #include "core/model/spline.h"
 #include "core/sim/smoke.h"
@@ -48,8 +50,14 @@ public:
 
     // Simulates the next frame.
     void step();
-    // Renders the current fire particles (render timing is added to stats()).
+    // Renders the current frame by render.mode: splats the fire particles, or
+    // ray-marches volume() (render timing is added to stats()).
     void render(Image& image);
+    // The current frame's fire and smoke rasterized into voxels
+    // (docs/volumes.md), made on first use after each step or restore and
+    // kept for the frame (rasterize timing is added to stats()). Throws
+    // VolumeTooLarge where the frame's box needs too many voxels.
+    const VolumeGrid& volume();
 
     int frames_done() const { return frames_done_; }
     double time() const;
@@ -87,6 +95,7 @@ private:
     void generate_fire(double t);
     void skeleton_lengths(double t);
     void collect_stats(double t);
+    void render_volume(Image& image);
 
     Scene scene_;
     Backend& backend_;
@@ -117,6 +126,9 @@ private:
     FireParticles fire_;
     SmokeSystem smoke_;              // idle unless scene.smoke.enabled
     std::vector<float> smoke_depth_;  // per pixel, reused by render()
+    VolumeGrid volume_;               // volume(), valid for this frame when volume_valid_
+    bool volume_valid_ = false;
+    VolumeMedium medium_;             // render.mode "volume": volume_ shaded, reused
     FrameStats stats_;
 };
 

@@ -1,0 +1,253 @@
+#include "core/render/volume_medium.h"
+
+#include "core/model/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+
+namespace dragonfire::core {
+
+namespace {
+
+// The cut-off of early ray termination: beyond an optical depth of 12 (0.6 %
+// of a percent is left), nothing behind can change an 8-bit or half pixel.
+constexpr float kCutoffOpticalDepth = 12.0f;
+
+void set_lattice(df_march_lattice& l, const float origin[3], double size, int nx, int ny, int nz)
+{
+    for (int a = 0; a < 3; ++a) l.origin[a] = origin[a];
+    l.size = static_cast<float>(size);
+    l.inv_size = size > 0.0 ? static_cast<float>(1.0 / size) : 0.0f;
+    l.nx = std::max(nx, 0);
+    l.ny = std::max(ny, 0);
+    l.nz = std::max(nz, 0);
+}
+
+std::size_t lattice_voxels(const df_march_lattice& l) { return std::size_t(l.nx) * std::size_t(l.ny) * std::size_t(l.nz); }
+
+std::size_t voxel_index(const df_march_lattice& l, int i, int j, int k)
+{
+    return std::size_t(i) + std::size_t(l.nx) * (std::size_t(j) + std::size_t(l.ny) * std::size_t(k));
+}
+
+}  // namespace
+
+void begin_medium(const Scene& scene, double time, const VolumeGrid& grid, const SmokeParticles& smoke,
+                  VolumeMedium& medium, std::int64_t max_voxels)
+{
+    df_march_params& p = medium.params;
+    p = df_march_params{};
+    const double h = grid.voxel_size;
+    // The fire lattice is the grid's window of voxels with fire: the grid
+    // also spans the smoke, which the renderer draws from the puffs.
+    int lo_voxel[3] = {grid.nx, grid.ny, grid.nz}, hi_voxel[3] = {-1, -1, -1};
+    for (int k = 0; k < grid.nz; ++k)
+        for (int j = 0; j < grid.ny; ++j)
+            for (int i = 0; i < grid.nx; ++i) {
+                if (!(grid.density[grid.index(i, j, k)] > 0.0f)) continue;
+                const int v[3] = {i, j, k};
+                for (int a = 0; a < 3; ++a) {
+                    lo_voxel[a] = std::min(lo_voxel[a], v[a]);
+                    hi_voxel[a] = std::max(hi_voxel[a], v[a]);
+                }
+            }
+    const bool has_fire = hi_voxel[0] >= 0;
+    for (int a = 0; a < 3; ++a) medium.window[a] = has_fire ? lo_voxel[a] : 0;
+    float fire_origin[3];
+    for (int a = 0; a < 3; ++a) fire_origin[a] = static_cast<float>((double(grid.lattice[a]) + medium.window[a]) * h);
+    set_lattice(p.fire, fire_origin, h, has_fire ? hi_voxel[0] - lo_voxel[0] + 1 : 0,
+                has_fire ? hi_voxel[1] - lo_voxel[1] + 1 : 0, has_fire ? hi_voxel[2] - lo_voxel[2] + 1 : 0);
+
+    // The soot lattice: the fire's box and every puff's, on a world lattice
+    // of DF_MARCH_SOOT_SCALE voxels.
+    const double s = h * DF_MARCH_SOOT_SCALE;
+    double lo[3], hi[3];
+    bool any = has_fire;
+    const int fire_count[3] = {p.fire.nx, p.fire.ny, p.fire.nz};
+    for (int a = 0; a < 3; ++a) {
+        lo[a] = has_fire ? p.fire.origin[a] : std::numeric_limits<double>::infinity();
+        hi[a] = has_fire ? p.fire.origin[a] + h * fire_count[a] : -std::numeric_limits<double>::infinity();
+    }
+    bool smoky = false;
+    if (scene.smoke.enabled && h > 0.0) {
+        const std::size_t n = std::min({smoke.x.size(), smoke.y.size(), smoke.z.size(), smoke.size.size()});
+        for (std::size_t q = 0; q < n; ++q) {
+            const double c[3] = {smoke.x[q], smoke.y[q], smoke.z[q]};
+            const double reach = std::max(0.5 * double(smoke.size[q]), s);
+            if (!std::isfinite(c[0] + c[1] + c[2]) || !std::isfinite(reach)) continue;
+            for (int a = 0; a < 3; ++a) {
+                lo[a] = std::min(lo[a], c[a] - reach);
+                hi[a] = std::max(hi[a], c[a] + reach);
+            }
+            smoky = any = true;
+        }
+    }
+    if (smoky) {
+        double origin[3], count[3];
+        for (int a = 0; a < 3; ++a) {
+            const double first = std::floor(lo[a] / s), last = std::ceil(hi[a] / s);
+            origin[a] = first * s;
+            count[a] = std::max(last - first, 1.0);
+        }
+        if (count[0] * count[1] * count[2] > double(max_voxels)) {
+            throw VolumeTooLarge("volume.voxel_size: " + std::to_string(h) + " m makes soot voxels of " +
+                                 std::to_string(s) + " m, and the frame's smoke needs " +
+                                 std::to_string(std::int64_t(count[0] * count[1] * count[2])) +
+                                 " of them, over the limit of " + std::to_string(max_voxels) +
+                                 " (expected a larger voxel size, or smaller or shorter-lived puffs)");
+        }
+        const float o[3] = {float(origin[0]), float(origin[1]), float(origin[2])};
+        set_lattice(p.soot, o, s, int(count[0]), int(count[1]), int(count[2]));
+    }
+    // The bricks cover the soot's box, which holds the fire's, or the fire's alone.
+    const df_march_lattice& box = smoky ? p.soot : p.fire;
+    const double b = h * DF_MARCH_BRICK;
+    const double extent[3] = {box.size * double(box.nx), box.size * double(box.ny), box.size * double(box.nz)};
+    if (any && h > 0.0) {
+        set_lattice(p.bricks, box.origin, b, int(std::ceil(extent[0] / b)), int(std::ceil(extent[1] / b)),
+                    int(std::ceil(extent[2] / b)));
+    }
+
+    const double step = double(scene.render.volume.step) * h;
+    p.step = static_cast<float>(step);
+    p.inv_step = step > 0.0 ? static_cast<float>(1.0 / step) : 0.0f;
+    for (int c = 0; c < 3; ++c) p.smoke_color[c] = scene.smoke.enabled ? scene.smoke.color[c] : 0.0f;
+    p.exposure = scene.render.exposure.at(time);
+    p.seed = scene.seed;
+    p.passes = scene.render.passes ? 1 : 0;
+    p.skip_empty = 1;
+    p.cutoff_optical_depth = kCutoffOpticalDepth;
+    medium.fire.resize(lattice_voxels(p.fire) * DF_MARCH_CHANNELS);
+    medium.soot.assign(lattice_voxels(p.soot), 0.0f);
+}
+
+void shade_medium(const Scene& scene, double time, const VolumeGrid& grid, const df_render_params& render,
+                  VolumeMedium& medium, std::size_t first, std::size_t last)
+{
+    const double h = grid.voxel_size;
+    const double size = scene.render.particle_size.at(time);
+    // The splat's disc integrates to pi r^2 / 3 for r = size / 2.
+    const float coverage_per_particle = static_cast<float>(3.14159265358979323846 * size * size / 12.0 / (h * h * h));
+    const float density_absorption = scene.render.volume.density_absorption.at(time);
+    const bool darkened_ramp = render.color_mode == DF_COLOR_RAMP && render.darkening;
+    const df_march_lattice& l = medium.params.fire;
+    const std::size_t row = std::size_t(l.nx), layer = row * std::size_t(l.ny);
+    for (std::size_t m = first; m < last; ++m) {
+        float* out = medium.fire.data() + m * DF_MARCH_CHANNELS;
+        const std::size_t v = grid.index(int(m % row) + medium.window[0], int(m % layer / row) + medium.window[1],
+                                         int(m / layer) + medium.window[2]);
+        const float density = grid.density[v];
+        float r = 0.0f, g = 0.0f, b = 0.0f;
+        if (density > 0.0f) df_splat_color(grid.temperature[v], &render, &r, &g, &b);
+        const float coverage = density * coverage_per_particle;
+        const float strength = (darkened_ramp ? grid.flame[v] : density) * coverage_per_particle;
+        out[DF_MC_ABSORPTION] = density_absorption * coverage;
+        out[DF_MC_LIGHT + 0] = r * strength;
+        out[DF_MC_LIGHT + 1] = g * strength;
+        out[DF_MC_LIGHT + 2] = b * strength;
+        out[DF_MC_COVERAGE] = coverage;
+        out[DF_MC_TEMPERATURE] = grid.temperature[v] * coverage;
+    }
+}
+
+void add_soot(const Scene& scene, double time, const SmokeParticles& smoke, VolumeMedium& medium)
+{
+    const df_march_lattice& l = medium.params.soot;
+    if (!scene.smoke.enabled || lattice_voxels(l) == 0) return;
+    const double s = l.size;
+    const double absorption = scene.render.volume.soot_absorption.at(time);
+    const std::size_t n = std::min({smoke.x.size(), smoke.y.size(), smoke.z.size(), smoke.size.size(), smoke.density.size()});
+    const int count[3] = {l.nx, l.ny, l.nz};
+    for (std::size_t q = 0; q < n; ++q) {
+        const double centre[3] = {smoke.x[q], smoke.y[q], smoke.z[q]};
+        const double radius = 0.5 * double(smoke.size[q]), density = smoke.density[q];
+        if (!std::isfinite(centre[0] + centre[1] + centre[2]) || !(radius > 0.0) || !std::isfinite(radius) ||
+            !(density > 0.0) || !std::isfinite(density))
+            continue;
+        // A puff smaller than a soot voxel is drawn a voxel wide with the same total soot.
+        const double reach = std::max(radius, s);
+        // (1 - z^2/R^2)^2 integrates to 16 R / 15 along a diameter.
+        const double peak = absorption * density * 15.0 / 16.0 * radius * radius / (reach * reach * reach);
+        int lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            const double u0 = (centre[a] - reach - l.origin[a]) / s - 0.5, u1 = (centre[a] + reach - l.origin[a]) / s - 0.5;
+            lo[a] = int(std::max(std::ceil(std::max(u0, -1.0)), 0.0));
+            hi[a] = int(std::min(std::floor(std::min(u1, double(count[a]))), double(count[a] - 1)));
+        }
+        for (int k = lo[2]; k <= hi[2]; ++k) {
+            const double dz = l.origin[2] + (k + 0.5) * s - centre[2];
+            for (int j = lo[1]; j <= hi[1]; ++j) {
+                const double dy = l.origin[1] + (j + 0.5) * s - centre[1];
+                for (int i = lo[0]; i <= hi[0]; ++i) {
+                    const double dx = l.origin[0] + (i + 0.5) * s - centre[0];
+                    const double f = 1.0 - (dx * dx + dy * dy + dz * dz) / (reach * reach);
+                    if (f > 0.0) medium.soot[voxel_index(l, i, j, k)] += static_cast<float>(peak * f * f);
+                }
+            }
+        }
+    }
+}
+
+void mark_bricks(VolumeMedium& medium)
+{
+    const df_march_params& p = medium.params;
+    const df_march_lattice& bl = p.bricks;
+    medium.bricks.assign(lattice_voxels(bl), DF_BRICK_EMPTY);
+    // Marks kind in the bricks a sample may read voxel (i, j, k) of l from:
+    // the voxel widened by one voxel, more than its trilinear footprint's half.
+    const auto mark = [&](const df_march_lattice& l, int i, int j, int k, unsigned char kind) {
+        const int v[3] = {i, j, k}, count[3] = {bl.nx, bl.ny, bl.nz};
+        int lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            const double x0 = double(l.origin[a]) + (v[a] - 1) * double(l.size) - double(bl.origin[a]);
+            const double x1 = double(l.origin[a]) + (v[a] + 2) * double(l.size) - double(bl.origin[a]);
+            lo[a] = std::clamp(int(std::floor(x0 / double(bl.size))), 0, count[a] - 1);
+            hi[a] = std::clamp(int(std::floor(x1 / double(bl.size))), 0, count[a] - 1);
+        }
+        for (int bk = lo[2]; bk <= hi[2]; ++bk)
+            for (int bj = lo[1]; bj <= hi[1]; ++bj)
+                for (int bi = lo[0]; bi <= hi[0]; ++bi) {
+                    unsigned char& brick = medium.bricks[voxel_index(bl, bi, bj, bk)];
+                    brick = static_cast<unsigned char>(brick | kind);
+                }
+    };
+    for (int k = 0; k < p.soot.nz; ++k)
+        for (int j = 0; j < p.soot.ny; ++j)
+            for (int i = 0; i < p.soot.nx; ++i)
+                if (medium.soot[voxel_index(p.soot, i, j, k)] != 0.0f) mark(p.soot, i, j, k, DF_BRICK_SMOKE);
+    for (int k = 0; k < p.fire.nz; ++k)
+        for (int j = 0; j < p.fire.ny; ++j)
+            for (int i = 0; i < p.fire.nx; ++i) {
+                const float* v = medium.fire.data() + voxel_index(p.fire, i, j, k) * DF_MARCH_CHANNELS;
+                bool empty = true;
+                for (int c = DF_MC_ABSORPTION; c <= DF_MC_COVERAGE; ++c) empty = empty && v[c] == 0.0f;
+                if (!empty) mark(p.fire, i, j, k, DF_BRICK_FIRE);
+            }
+}
+
+void begin_march_image(const df_render_params& render, const df_march_params& march, Image& image)
+{
+    image.resize(std::max(render.camera.width, 0), std::max(render.camera.height, 0));
+    if (!march.passes) return;
+    const std::size_t n = image.pixels();
+    image.depth.assign(n, Image::kEmptyDepth);
+    image.temperature.assign(n, 0.0f);
+    image.emission.assign(3 * n, 0.0f);
+    image.smoke.assign(n, 0.0f);
+}
+
+void store_march_pixel(const df_march_pixel& pixel, const df_march_params& march, std::size_t index, Image& image)
+{
+    std::copy(pixel.rgba, pixel.rgba + 4, image.rgba.data() + index * 4);
+    if (!march.passes) return;
+    const std::size_t n = image.pixels();
+    image.depth[index] = pixel.depth;
+    image.temperature[index] = pixel.temperature;
+    for (int c = 0; c < 3; ++c) image.emission[std::size_t(c) * n + index] = pixel.emission[c];
+    image.smoke[index] = pixel.smoke;
+}
+
+}  // namespace dragonfire::core
