@@ -153,6 +153,7 @@ struct CampfireFrame {
         VolumeMedium m;
         begin_medium(scene, simulation->time(), grid, simulation->smoke(), m);
         shade_medium(scene, simulation->time(), grid, render, m, 0, m.fire_voxels());
+        for (int axis = 0; axis < 3; ++axis) spread_fire(m, axis, 0, fire_lines(m, axis));
         add_soot(scene, simulation->time(), simulation->smoke(), m);
         mark_bricks(m);
         return m;
@@ -234,6 +235,27 @@ TEST(VolumeMarch, SmokePuffsAreDrawnAtTheirSizeWithTheSplattersOpticalDepth)
                 depth += 0.25 * m.soot[std::size_t(i + di) + std::size_t(l.nx) * (std::size_t(j + dj) + std::size_t(l.ny) * k)] *
                          l.size;
     EXPECT_NEAR(depth, 0.3, 0.03);
+}
+
+TEST(VolumeMarch, SpreadingKeepsTheTotalAndAnySplitGivesTheSameBits)
+{
+    CampfireFrame frame(20);
+    const VolumeGrid& grid = frame.simulation->volume();
+    VolumeMedium whole, split;
+    for (VolumeMedium* m : {&whole, &split}) {
+        begin_medium(frame.scene, frame.simulation->time(), grid, frame.simulation->smoke(), *m);
+        shade_medium(frame.scene, frame.simulation->time(), grid, frame.render, *m, 0, m->fire_voxels());
+    }
+    // The campfire's 3 cm particles on 2 cm voxels reach one voxel each side.
+    ASSERT_EQ(whole.spread, 1);
+    const double before = sum_of(whole.fire, DF_MC_COVERAGE, DF_MARCH_CHANNELS);
+    for (int axis = 0; axis < 3; ++axis) {
+        const std::size_t lines = fire_lines(whole, axis);
+        spread_fire(whole, axis, 0, lines);
+        for (std::size_t first = 0; first < lines; first += 7) spread_fire(split, axis, first, std::min(lines, first + 7));
+    }
+    EXPECT_NEAR(sum_of(whole.fire, DF_MC_COVERAGE, DF_MARCH_CHANNELS), before, 1e-4 * before);
+    EXPECT_TRUE(same_bits(whole.fire, split.fire));
 }
 
 TEST(VolumeMarch, TheFiresLightAgreesWithTheSplatters)

@@ -16,6 +16,11 @@ namespace {
 // of a percent is left), nothing behind can change an 8-bit or half pixel.
 constexpr float kCutoffOpticalDepth = 12.0f;
 
+// The spread of a particle over the fire voxels is capped at this many
+// voxels each side (a particle far larger than a voxel calls for a larger
+// volume.voxel_size).
+constexpr int kMaxSpreadTaps = 8;
+
 void set_lattice(df_march_lattice& l, const float origin[3], double size, int nx, int ny, int nz)
 {
     for (int a = 0; a < 3; ++a) l.origin[a] = origin[a];
@@ -24,6 +29,14 @@ void set_lattice(df_march_lattice& l, const float origin[3], double size, int nx
     l.nx = std::max(nx, 0);
     l.ny = std::max(ny, 0);
     l.nz = std::max(nz, 0);
+}
+
+// Taps on each side of the spread kernel: the particles' disc radius in
+// voxels, rounded, at most kMaxSpreadTaps.
+int spread_taps(const Scene& scene, double time, double h)
+{
+    const double radius = 0.5 * double(scene.render.particle_size.at(time)) / h;
+    return std::clamp(int(std::lround(radius)), 0, kMaxSpreadTaps);
 }
 
 std::size_t lattice_voxels(const df_march_lattice& l) { return std::size_t(l.nx) * std::size_t(l.ny) * std::size_t(l.nz); }
@@ -55,11 +68,14 @@ void begin_medium(const Scene& scene, double time, const VolumeGrid& grid, const
                 }
             }
     const bool has_fire = hi_voxel[0] >= 0;
-    for (int a = 0; a < 3; ++a) medium.window[a] = has_fire ? lo_voxel[a] : 0;
+    // Widened by the particles' reach (spread_fire).
+    medium.spread = has_fire ? spread_taps(scene, time, h) : 0;
+    for (int a = 0; a < 3; ++a) medium.window[a] = has_fire ? lo_voxel[a] - medium.spread : 0;
     float fire_origin[3];
     for (int a = 0; a < 3; ++a) fire_origin[a] = static_cast<float>((double(grid.lattice[a]) + medium.window[a]) * h);
-    set_lattice(p.fire, fire_origin, h, has_fire ? hi_voxel[0] - lo_voxel[0] + 1 : 0,
-                has_fire ? hi_voxel[1] - lo_voxel[1] + 1 : 0, has_fire ? hi_voxel[2] - lo_voxel[2] + 1 : 0);
+    const int widen = 2 * medium.spread + 1;
+    set_lattice(p.fire, fire_origin, h, has_fire ? hi_voxel[0] - lo_voxel[0] + widen : 0,
+                has_fire ? hi_voxel[1] - lo_voxel[1] + widen : 0, has_fire ? hi_voxel[2] - lo_voxel[2] + widen : 0);
 
     // The soot lattice: the fire's box and every puff's, on a world lattice
     // of DF_MARCH_SOOT_SCALE voxels.
@@ -137,8 +153,13 @@ void shade_medium(const Scene& scene, double time, const VolumeGrid& grid, const
     const std::size_t row = std::size_t(l.nx), layer = row * std::size_t(l.ny);
     for (std::size_t m = first; m < last; ++m) {
         float* out = medium.fire.data() + m * DF_MARCH_CHANNELS;
-        const std::size_t v = grid.index(int(m % row) + medium.window[0], int(m % layer / row) + medium.window[1],
-                                         int(m / layer) + medium.window[2]);
+        const int i = int(m % row) + medium.window[0], j = int(m % layer / row) + medium.window[1],
+                  k = int(m / layer) + medium.window[2];
+        if (i < 0 || j < 0 || k < 0 || i >= grid.nx || j >= grid.ny || k >= grid.nz) {
+            std::fill(out, out + DF_MARCH_CHANNELS, 0.0f);
+            continue;
+        }
+        const std::size_t v = grid.index(i, j, k);
         const float density = grid.density[v];
         float r = 0.0f, g = 0.0f, b = 0.0f;
         if (density > 0.0f) df_splat_color(grid.temperature[v], &render, &r, &g, &b);
@@ -150,6 +171,54 @@ void shade_medium(const Scene& scene, double time, const VolumeGrid& grid, const
         out[DF_MC_LIGHT + 2] = b * strength;
         out[DF_MC_COVERAGE] = coverage;
         out[DF_MC_TEMPERATURE] = grid.temperature[v] * coverage;
+    }
+}
+
+std::size_t fire_lines(const VolumeMedium& medium, int axis)
+{
+    const df_march_lattice& l = medium.params.fire;
+    const std::size_t n[3] = {std::size_t(l.nx), std::size_t(l.ny), std::size_t(l.nz)};
+    return axis == 0 ? n[1] * n[2] : axis == 1 ? n[0] * n[2] : n[0] * n[1];
+}
+
+void spread_fire(VolumeMedium& medium, int axis, std::size_t first, std::size_t last)
+{
+    const int taps = medium.spread;
+    if (taps == 0) return;
+    const df_march_lattice& l = medium.params.fire;
+    // The kernel: (1 - (k / (taps + 1/2))^2)^2, the splat disc's profile, summing to 1.
+    const double reach = double(taps) + 0.5;
+    double weights[2 * kMaxSpreadTaps + 1];
+    double total = 0.0;
+    for (int k = -taps; k <= taps; ++k) {
+        const double f = 1.0 - double(k) * double(k) / (reach * reach);
+        total += weights[k + taps] = f * f;
+    }
+    for (int k = 0; k <= 2 * taps; ++k) weights[k] /= total;
+
+    const std::size_t n[3] = {std::size_t(l.nx), std::size_t(l.ny), std::size_t(l.nz)};
+    const std::size_t stride[3] = {1, n[0], n[0] * n[1]};
+    const int a1 = axis == 0 ? 1 : 0, a2 = axis == 2 ? 1 : 2;  // the other two axes, a1 fastest
+    const std::size_t length = n[axis];
+    thread_local std::vector<float> line;
+    line.resize(length * DF_MARCH_CHANNELS);
+    for (std::size_t q = first; q < last; ++q) {
+        const std::size_t start = (q % n[a1]) * stride[a1] + (q / n[a1]) * stride[a2];
+        for (std::size_t x = 0; x < length; ++x) {
+            const float* v = medium.fire.data() + (start + x * stride[axis]) * DF_MARCH_CHANNELS;
+            std::copy(v, v + DF_MARCH_CHANNELS, line.data() + x * DF_MARCH_CHANNELS);
+        }
+        for (std::size_t x = 0; x < length; ++x) {
+            float* out = medium.fire.data() + (start + x * stride[axis]) * DF_MARCH_CHANNELS;
+            for (int c = 0; c < DF_MARCH_CHANNELS; ++c) {
+                double sum = 0.0;
+                for (int k = -taps; k <= taps; ++k) {
+                    const std::ptrdiff_t y = std::ptrdiff_t(x) + k;
+                    if (y >= 0 && y < std::ptrdiff_t(length)) sum += weights[k + taps] * line[std::size_t(y) * DF_MARCH_CHANNELS + c];
+                }
+                out[c] = static_cast<float>(sum);
+            }
+        }
     }
 }
 

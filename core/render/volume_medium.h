@@ -20,7 +20,8 @@ struct Scene;
 
 struct VolumeMedium {
     df_march_params params{};
-    int window[3] = {0, 0, 0};          // grid voxel of params.fire's first voxel
+    int window[3] = {0, 0, 0};          // grid voxel of params.fire's first voxel (may lie outside the grid)
+    int spread = 0;                     // voxels each side a particle's light and coverage spread over
     std::vector<float> fire;            // DF_MARCH_CHANNELS floats per voxel of params.fire
     std::vector<float> soot;            // sigma, 1/m, per voxel of params.soot
     std::vector<unsigned char> bricks;  // per brick of params.bricks: DF_BRICK_SMOKE | DF_BRICK_FIRE bits
@@ -49,6 +50,16 @@ void begin_medium(const Scene& scene, double time, const VolumeGrid& grid, const
 //  - absorption: density_absorption x coverage.
 void shade_medium(const Scene& scene, double time, const VolumeGrid& grid, const df_render_params& render,
                   VolumeMedium& medium, std::size_t first, std::size_t last);
+
+// Spreads the shaded fire over the particles' size, along one axis (0, 1, 2)
+// for lines [first, last) of fire_lines(medium, axis): each voxel's values
+// become a weighted sum of its `spread` neighbours each side with the splat
+// disc's profile (1 - (k / (spread + 1/2))^2)^2, normalized so nothing is
+// gained or lost. Run for axis 0, 1 then 2, each over all its lines; lines
+// are independent, so any split gives the same bits. A grid counts each
+// particle in the voxels next to it; spread, it covers what its disc covers.
+std::size_t fire_lines(const VolumeMedium& medium, int axis);
+void spread_fire(VolumeMedium& medium, int axis, std::size_t first, std::size_t last);
 
 // Fills medium.soot from the smoke puffs, in order: each a ball of its
 // diameter (at least a soot voxel, with the same total) whose soot falls off
