@@ -240,13 +240,14 @@ TEST(VolumeMarch, SmokePuffsAreDrawnAtTheirSizeWithTheSplattersOpticalDepth)
 TEST(VolumeMarch, SpreadingKeepsTheTotalAndAnySplitGivesTheSameBits)
 {
     CampfireFrame frame(20);
+    frame.scene.render.particle_size = AnimatedFloat(0.06f);  // a 3 cm disc radius
     const VolumeGrid& grid = frame.simulation->volume();
     VolumeMedium whole, split;
     for (VolumeMedium* m : {&whole, &split}) {
         begin_medium(frame.scene, frame.simulation->time(), grid, frame.simulation->smoke(), *m);
         shade_medium(frame.scene, frame.simulation->time(), grid, frame.render, *m, 0, m->fire_voxels());
     }
-    // The campfire's 3 cm particles on 2 cm voxels reach one voxel each side.
+    // 6 cm particles on 2 cm voxels reach one voxel each side (1.5, rounded down).
     ASSERT_EQ(whole.spread, 1);
     const double before = sum_of(whole.fire, DF_MC_COVERAGE, DF_MARCH_CHANNELS);
     for (int axis = 0; axis < 3; ++axis) {

@@ -32,11 +32,12 @@ void set_lattice(df_march_lattice& l, const float origin[3], double size, int nx
 }
 
 // Taps on each side of the spread kernel: the particles' disc radius in
-// voxels, rounded, at most kMaxSpreadTaps.
+// voxels, rounded down (each tap widens the fire the rays cross), at most
+// kMaxSpreadTaps.
 int spread_taps(const Scene& scene, double time, double h)
 {
     const double radius = 0.5 * double(scene.render.particle_size.at(time)) / h;
-    return std::clamp(int(std::lround(radius)), 0, kMaxSpreadTaps);
+    return std::clamp(int(radius), 0, kMaxSpreadTaps);
 }
 
 std::size_t lattice_voxels(const df_march_lattice& l) { return std::size_t(l.nx) * std::size_t(l.ny) * std::size_t(l.nz); }
