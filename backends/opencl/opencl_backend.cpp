@@ -794,7 +794,10 @@ void OpenCLBackendImpl::march(const VolumeMedium& medium, const df_render_params
         std::size_t limit = 1;
         clGetKernelWorkGroupInfo(march_pixels_.get(), device_.device, CL_KERNEL_WORK_GROUP_SIZE, sizeof limit, &limit,
                                  nullptr);
-        march_group_ = group_size_for(limit);
+        // Rays differ widely in cost: on a CPU device small groups spread
+        // them evenly over the cores (16 ran 1.1x faster than 256 on PoCL);
+        // a GPU wants whole wavefronts.
+        march_group_ = std::min<std::size_t>(group_size_for(limit), device_.type & CL_DEVICE_TYPE_CPU ? 16 : 64);
     }
     const bool passes = medium.params.passes != 0;
     const ClKernel& k = march_pixels_;
