@@ -90,6 +90,17 @@ Drift drift_at(const Scene& scene, double t)
 }
 
 // Size and optical depth of puff i at its current age.
+// Puff i's position and velocity.
+void store_motion(SmokeParticles& p, std::size_t i, const glm::vec3& position, const glm::vec3& velocity)
+{
+    p.x[i] = position.x;
+    p.y[i] = position.y;
+    p.z[i] = position.z;
+    p.vx[i] = velocity.x;
+    p.vy[i] = velocity.y;
+    p.vz[i] = velocity.z;
+}
+
 void update_look(SmokeParticles& p, std::size_t i, float growth)
 {
     const float size = p.size0[i] + growth * p.age[i];
@@ -141,13 +152,7 @@ void SmokeSystem::advance(const Scene& scene, double t, Backend& backend)
                 q += h * air_velocity(d, winds_, q, ts) + rise_distance(d, age, h) * up;
                 age += h;
             }
-            const glm::vec3 v = (q - start) * inv_dt;
-            p.x[i] = q.x;
-            p.y[i] = q.y;
-            p.z[i] = q.z;
-            p.vx[i] = v.x;
-            p.vy[i] = v.y;
-            p.vz[i] = v.z;
+            store_motion(p, i, q, (q - start) * inv_dt);
             p.age[i] = age;
             update_look(p, i, growth);
         }
@@ -217,13 +222,7 @@ void SmokeSystem::emit(const Scene& scene, int frame, double t, std::span<const 
             const glm::vec3 born = at + (0.25f * size) * glm::vec3(g[0], g[1], g[2]);
             const glm::vec3 up(p.spread_x[i], 1.0f, p.spread_z[i]);
             const glm::vec3 v = air_velocity(d, winds_, born, end - age) + rise_speed(d, 0.0f) * up;
-            const glm::vec3 pos = born + age * v;
-            p.x[i] = pos.x;
-            p.y[i] = pos.y;
-            p.z[i] = pos.z;
-            p.vx[i] = v.x;
-            p.vy[i] = v.y;
-            p.vz[i] = v.z;
+            store_motion(p, i, born + age * v, v);
             p.temperature[i] = ambient;
             p.age[i] = age;
             p.lifetime[i] = lifetime * (0.75f + 0.5f * df_uniform(df_mix(k, 4u)));
