@@ -16,6 +16,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
@@ -307,6 +308,45 @@ TEST(VolumeMarch, RenderModeVolumeRendersThroughTheSimulation)
     }
     EXPECT_GT(covered, 0u);
     EXPECT_GT(glowing, 0u);
+}
+
+TEST(VolumeMarch, HostilePuffsAreSkippedAndTooMuchSmokeIsRefusedNamingTheKey)
+{
+    CampfireFrame frame(0);
+    VolumeGrid grid;  // no fire
+    SmokeParticles smoke;
+    smoke.resize(3);
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const float values[3][5] = {{0.0f, 0.5f, 0.0f, 0.2f, 0.3f},   // x y z size density
+                                {nan, 0.5f, 0.0f, 0.2f, 0.3f},    // no position
+                                {0.0f, 0.5f, 0.0f, nan, 0.3f}};   // no size
+    for (std::size_t q = 0; q < 3; ++q) {
+        smoke.x[q] = values[q][0], smoke.y[q] = values[q][1], smoke.z[q] = values[q][2];
+        smoke.size[q] = values[q][3], smoke.density[q] = values[q][4];
+    }
+    grid.voxel_size = 0.01f;
+    VolumeMedium m;
+    begin_medium(frame.scene, 0.0, grid, smoke, m);
+    add_soot(frame.scene, 0.0, smoke, m);
+    mark_bricks(m);
+    ASSERT_GT(m.soot.size(), 0u);
+    for (float v : m.soot) ASSERT_TRUE(std::isfinite(v));
+    // The first puff alone makes soot.
+    double total = 0.0;
+    for (float v : m.soot) total += v;
+    EXPECT_GT(total, 0.0);
+    Image image;
+    make_serial_backend()->march(m, frame.render, image);
+    for (float v : image.rgba) ASSERT_TRUE(std::isfinite(v));
+
+    // Puffs 100 m apart need 2500 x 5 x 5 soot voxels of 4 cm, over a limit of 10000.
+    smoke.x[1] = 100.0f;
+    try {
+        begin_medium(frame.scene, 0.0, grid, smoke, m, 10000);
+        FAIL() << "expected VolumeTooLarge";
+    } catch (const VolumeTooLarge& e) {
+        EXPECT_EQ(std::string(e.what()).rfind("volume.voxel_size: ", 0), 0u) << e.what();
+    }
 }
 
 TEST(VolumeMarch, ScenesNameABadRenderMode)
