@@ -13,17 +13,18 @@
 
 namespace dragonfire::core {
 
-// Adds the particle's increments to `sums`, an RGBA buffer of `width` pixels
-// per row.
-__attribute__((always_inline)) inline void splat_accumulate(const df_splat_particle& particle, df_u32* sums,
-                                                            df_i32 width)
+// The pixel loop of one particle with one falloff: kStreak picks the
+// streak's (motion blur) or the still disc's, so the disc's loop stays as
+// tight as it was.
+template <bool kStreak>
+__attribute__((always_inline)) inline void splat_pixels(const df_splat_particle& s, df_u32* sums, df_i32 width)
 {
-    const df_splat_particle s = particle;  // a local copy: its fields become loop invariants
     for (df_i32 py = s.y0; py <= s.y1; ++py) {
         df_u32* row = sums + static_cast<std::size_t>(py) * static_cast<std::size_t>(width) * 4;
         for (df_i32 px = s.x0; px <= s.x1; ++px) {
             df_u32 inc[4];
-            df_splat_weight(px, py, &s, inc);
+            df_splat_increments(kStreak ? df_splat_streak_falloff(px, py, &s) : df_splat_falloff(px, py, &s), &s,
+                                inc);
             df_u32* pixel = row + static_cast<std::size_t>(px) * 4;
             pixel[0] += inc[0];
             pixel[1] += inc[1];
@@ -33,19 +34,16 @@ __attribute__((always_inline)) inline void splat_accumulate(const df_splat_parti
     }
 }
 
-// The same, and the particle's pass values times each alpha increment into
-// `pass_sums` (DF_PASS_CHANNELS per pixel).
-__attribute__((always_inline)) inline void splat_accumulate_passes(const df_splat_particle& particle,
-                                                                   const df_splat_pass& pass, df_u32* sums,
-                                                                   df_splat_u64* pass_sums, df_i32 width)
+template <bool kStreak>
+__attribute__((always_inline)) inline void splat_pixels_passes(const df_splat_particle& s, const df_splat_pass& q,
+                                                               df_u32* sums, df_splat_u64* pass_sums, df_i32 width)
 {
-    const df_splat_particle s = particle;
-    const df_splat_pass q = pass;
     for (df_i32 py = s.y0; py <= s.y1; ++py) {
         const std::size_t row = static_cast<std::size_t>(py) * static_cast<std::size_t>(width);
         for (df_i32 px = s.x0; px <= s.x1; ++px) {
             df_u32 inc[4];
-            df_splat_weight(px, py, &s, inc);
+            df_splat_increments(kStreak ? df_splat_streak_falloff(px, py, &s) : df_splat_falloff(px, py, &s), &s,
+                                inc);
             const std::size_t i = row + static_cast<std::size_t>(px);
             df_u32* pixel = sums + i * 4;
             pixel[0] += inc[0];
@@ -58,6 +56,32 @@ __attribute__((always_inline)) inline void splat_accumulate_passes(const df_spla
             for (int k = 0; k < DF_PASS_CHANNELS; ++k) pass_pixel[k] += pinc[k];
         }
     }
+}
+
+// Adds the particle's increments to `sums`, an RGBA buffer of `width` pixels
+// per row.
+__attribute__((always_inline)) inline void splat_accumulate(const df_splat_particle& particle, df_u32* sums,
+                                                            df_i32 width)
+{
+    const df_splat_particle s = particle;  // a local copy: its fields become loop invariants
+    if (s.streak)
+        splat_pixels<true>(s, sums, width);
+    else
+        splat_pixels<false>(s, sums, width);
+}
+
+// The same, and the particle's pass values times each alpha increment into
+// `pass_sums` (DF_PASS_CHANNELS per pixel).
+__attribute__((always_inline)) inline void splat_accumulate_passes(const df_splat_particle& particle,
+                                                                   const df_splat_pass& pass, df_u32* sums,
+                                                                   df_splat_u64* pass_sums, df_i32 width)
+{
+    const df_splat_particle s = particle;
+    const df_splat_pass q = pass;
+    if (s.streak)
+        splat_pixels_passes<true>(s, q, sums, pass_sums, width);
+    else
+        splat_pixels_passes<false>(s, q, sums, pass_sums, width);
 }
 
 // A particle's velocity column, or null when the particles carry none (then

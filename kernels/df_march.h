@@ -27,12 +27,13 @@
 #include "df_splat.h"
 #include "df_rng.h"
 
-/* Floats per fire voxel. The beauty reads the first five. */
-#define DF_MARCH_CHANNELS 6
+/* Floats per fire voxel. The beauty reads the first five, the passes the rest. */
+#define DF_MARCH_CHANNELS 8
 #define DF_MC_ABSORPTION 0  /* sigma_a, 1/m: how the fire dims the light behind it */
 #define DF_MC_LIGHT 1       /* three floats: the fire's emitted light per metre (r, g, b) */
 #define DF_MC_COVERAGE 4    /* 1/m: the fire's coverage density (the alpha, as the splatter's) */
 #define DF_MC_TEMPERATURE 5 /* K/m: the grid's temperature times the coverage (the temperature pass's numerator) */
+#define DF_MC_MOTION 6      /* two floats, px/m: the screen motion per frame (+x right, +y up) times the coverage; passes only */
 
 /* Fire voxels per soot voxel edge. */
 #define DF_MARCH_SOOT_SCALE 4
@@ -76,20 +77,10 @@ typedef struct {
     float temperature; /* fire coverage-weighted temperature, K; 0 where no fire */
     float emission[3]; /* the fire's light before the soot dims it */
     float smoke;       /* soot coverage 1 - exp(-tau) */
+    float motion[2];   /* fire coverage-weighted screen motion, px per frame, +x right, +y up; 0 where no fire */
 } df_march_pixel;
 
 #define DF_MARCH_NO_DEPTH 1.0e10f /* as core/render/image.h kEmptyDepth */
-
-/* 1 / sqrt(x) for x in [1e-30, 1e30]: a bit-trick guess and three Newton steps. */
-DF_INLINE float df_march_rsqrt(float x)
-{
-    float y = DF_AS_FLOAT(0x5f3759dfu - (DF_AS_UINT(x) >> 1));
-    float h = 0.5f * x;
-    y = y * (1.5f - h * y * y);
-    y = y * (1.5f - h * y * y);
-    y = y * (1.5f - h * y * y);
-    return y;
-}
 
 /* Entry and exit of the ray o + t d against the slab [lo, hi] of one axis,
  * with r = 1 / d (0 where the ray is parallel to the slab). */
@@ -178,6 +169,7 @@ DF_INLINE void df_march_ray(DF_GLOBAL_CONST float* fire, DF_GLOBAL_CONST float* 
     out->temperature = 0.0f;
     out->emission[0] = out->emission[1] = out->emission[2] = 0.0f;
     out->smoke = 0.0f;
+    out->motion[0] = out->motion[1] = 0.0f;
     if (bl->nx <= 0 || bl->ny <= 0 || bl->nz <= 0 || !(cam->focal_px > 0.0f) || !(p->step > 0.0f)) return;
 
     /* The pixel's direction, as df_splat_prepare projects: x right, y up. */
@@ -191,7 +183,7 @@ DF_INLINE void df_march_ray(DF_GLOBAL_CONST float* fire, DF_GLOBAL_CONST float* 
         o[a] = cam->position[a];
     }
     /* |d| >= 1 (an orthonormal basis), so the inverse length is in range. */
-    float inv_length = df_march_rsqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    float inv_length = df_splat_rsqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
     DF_UNROLL
     for (int a = 0; a < 3; ++a) {
         d[a] = d[a] * inv_length;
@@ -216,6 +208,7 @@ DF_INLINE void df_march_ray(DF_GLOBAL_CONST float* fire, DF_GLOBAL_CONST float* 
     float alpha_depth = 0.0f;        /* int (coverage + soot) */
     float soot_depth = 0.0f;         /* int soot */
     float weight_sum = 0.0f, depth_sum = 0.0f, fire_weight_sum = 0.0f, temperature_sum = 0.0f;
+    float motion_sum[2] = {0.0f, 0.0f};
     float step = p->step;
 
     df_i32 k = 0;
@@ -267,8 +260,8 @@ DF_INLINE void df_march_ray(DF_GLOBAL_CONST float* fire, DF_GLOBAL_CONST float* 
         for (int c = 0; c < 3; ++c)
             light[c] = light[c] + transmittance * (f[DF_MC_LIGHT + c] + s[0] * p->smoke_color[c]) * span;
         if (p->passes) {
-            float heat[1] = {0.0f};
-            if (kind & DF_BRICK_FIRE) df_march_sample(fire, &p->fire, DF_MARCH_CHANNELS, x, DF_MC_TEMPERATURE, 1, heat);
+            float heat[3] = {0.0f, 0.0f, 0.0f}; /* temperature, motion x and y, each times the coverage */
+            if (kind & DF_BRICK_FIRE) df_march_sample(fire, &p->fire, DF_MARCH_CHANNELS, x, DF_MC_TEMPERATURE, 3, heat);
             /* the coverage this sample adds to the alpha, seen through what is in front:
              * fire and soot weigh the depth, the fire alone the temperature */
             float front = df_splat_exp_neg(df_clampf(alpha_depth, 0.0f, 87.0f));
@@ -278,6 +271,8 @@ DF_INLINE void df_march_ray(DF_GLOBAL_CONST float* fire, DF_GLOBAL_CONST float* 
             depth_sum = depth_sum + seen * (t * inv_length);
             fire_weight_sum = fire_weight_sum + fire_seen;
             temperature_sum = temperature_sum + front * (heat[0] * stretch);
+            motion_sum[0] = motion_sum[0] + front * (heat[1] * stretch);
+            motion_sum[1] = motion_sum[1] + front * (heat[2] * stretch);
             float fire_tau = f[DF_MC_ABSORPTION] * stretch;
             float fe = df_splat_exp_neg(df_clampf(fire_tau, 0.0f, 87.0f));
             float fire_span = df_march_span(f[DF_MC_ABSORPTION], stretch, fire_tau, fe);
@@ -298,7 +293,12 @@ DF_INLINE void df_march_ray(DF_GLOBAL_CONST float* fire, DF_GLOBAL_CONST float* 
     out->rgba[3] = 1.0f - df_splat_exp_neg(df_clampf(alpha_depth, 0.0f, 87.0f));
     if (p->passes) {
         if (weight_sum > 0.0f) out->depth = depth_sum * df_splat_rcp(weight_sum);
-        if (fire_weight_sum > 0.0f) out->temperature = temperature_sum * df_splat_rcp(fire_weight_sum);
+        if (fire_weight_sum > 0.0f) {
+            float inv_weight = df_splat_rcp(fire_weight_sum);
+            out->temperature = temperature_sum * inv_weight;
+            out->motion[0] = motion_sum[0] * inv_weight;
+            out->motion[1] = motion_sum[1] * inv_weight;
+        }
         DF_UNROLL
         for (int c = 0; c < 3; ++c) out->emission[c] = fire_light[c] * p->exposure;
         out->smoke = 1.0f - df_splat_exp_neg(df_clampf(soot_depth, 0.0f, 87.0f));

@@ -44,7 +44,11 @@ typedef struct {
     float max_radius_px;
     float inv_min_radius_px;   /* 1 / min_radius_px */
     df_i32 color_mode;         /* DF_COLOR_RAMP or DF_COLOR_BLACKBODY */
-    float pad1, pad2, pad3;
+    /* Motion blur (render.motion_blur): the shutter is open from shutter_open
+     * to shutter_close, in seconds from the frame's instant; equal: no blur. */
+    float shutter_open;
+    float shutter_close;
+    float pad1;
     /* Per node k (temperature T0 + (T_i - T0) k / (DF_BLACKBODY_SIZE - 1)):
      * linear Rec.709 divided by its largest component, then -ln(intensity)
      * in [0, 87]. Intensity is interpolated in the log so Planck's steep

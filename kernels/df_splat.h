@@ -39,6 +39,12 @@ typedef struct {
     float inv_radius2;   /* 1 / r^2 */
     float peak[4];       /* RGBA increments at the centre, in counts (value * DF_SPLAT_SCALE), premultiplied */
     df_i32 x0, y0, x1, y1; /* inclusive pixel bounds, inside the image */
+    /* Motion blur: over the shutter the disc's centre moves from (sx, sy) by
+     * (mx, my) px, so the disc becomes a streak; inv_motion2 = 1 / |m|^2.
+     * A still disc has streak 0 and mx = my = inv_motion2 = 0. */
+    float mx, my;
+    float inv_motion2;
+    df_i32 streak;
 } df_splat_particle;
 
 /* Blackbody-like ramp keys at t = 0, 1/4, 1/2, 3/4, 1: deep red, red-orange,
@@ -61,6 +67,17 @@ DF_INLINE float df_splat_rcp(float x)
     r = r * (2.0f - x * r);
     r = r * (2.0f - x * r);
     return r;
+}
+
+/* 1 / sqrt(x) for x in [1e-30, 1e30]: a bit-trick guess and three Newton steps. */
+DF_INLINE float df_splat_rsqrt(float x)
+{
+    float y = DF_AS_FLOAT(0x5f3759dfu - (DF_AS_UINT(x) >> 1));
+    float h = 0.5f * x;
+    y = y * (1.5f - h * y * y);
+    y = y * (1.5f - h * y * y);
+    y = y * (1.5f - h * y * y);
+    return y;
 }
 
 /* floor(v) as an integer for |v| < 2^31: truncate, then step down where
@@ -140,32 +157,33 @@ DF_INLINE float df_splat_color(float temperature, const df_render_params* p, flo
     return p->darkening ? t : 1.0f;
 }
 
-/* Projects and shades one particle. Returns 0 (and leaves *s undefined) when
- * it contributes nothing: non-finite position, nearer than the near plane,
- * off-screen, or so transparent that every increment rounds to 0. */
-DF_INLINE df_i32 df_splat_prepare(float x, float y, float z, float temperature, float age,
-                                  const df_render_params* p, df_splat_particle* s)
+/* Shades a particle whose disc is centred at (sx, sy) px, inv_z = 1 / its
+ * depth, and moves by (mx, my) px over the shutter (0, 0: still). Returns 0
+ * (and leaves *s undefined) when it contributes nothing: off-screen, or so
+ * transparent that every increment rounds to 0.
+ *
+ * A moving disc is drawn as the streak its centre sweeps: the disc's falloff
+ * of the distance to the segment (a capsule), its peak lowered so that it
+ * keeps the disc's energy. The disc's falloff integrates to pi r^2 / 3, the
+ * capsule's to pi r^2 / 3 + |m| 16 r / 15. */
+DF_INLINE df_i32 df_splat_shade(float sx, float sy, float inv_z, float mx, float my, float temperature, float age,
+                                const df_render_params* p, df_splat_particle* s)
 {
     const df_camera* c = &p->camera;
-    if (c->width <= 0 || c->height <= 0) return 0;
-    float vx = x - c->position[0];
-    float vy = y - c->position[1];
-    float vz = z - c->position[2];
-    float xc = vx * c->right[0] + vy * c->right[1] + vz * c->right[2];
-    float yc = vx * c->up[0] + vy * c->up[1] + vz * c->up[2];
-    float zc = vx * c->forward[0] + vy * c->forward[1] + vz * c->forward[2];
-    float sum = xc + yc + zc;
-    if (!((sum - sum) == 0.0f)) return 0; /* NaN or Inf somewhere */
-    if (!(zc >= p->near_plane) || zc > DF_SPLAT_FAR) return 0;
-
-    float inv_z = df_splat_rcp(zc);
     float width = (float)c->width;
     float height = (float)c->height;
-    float sx = width * 0.5f + (c->focal_px * xc) * inv_z;
-    float sy = height * 0.5f - (c->focal_px * yc) * inv_z;
     float true_radius = p->radius_scale_px * inv_z;
     float r = df_clampf(true_radius, p->min_radius_px, p->max_radius_px);
-    if (!(sx + r > 0.0f) || !(sx - r < width) || !(sy + r > 0.0f) || !(sy - r < height)) return 0;
+    float lo_x = df_minf(sx, sx + mx), hi_x = df_maxf(sx, sx + mx);
+    float lo_y = df_minf(sy, sy + my), hi_y = df_maxf(sy, sy + my);
+    if (!(hi_x + r > 0.0f) || !(lo_x - r < width) || !(hi_y + r > 0.0f) || !(lo_y - r < height)) return 0;
+
+    /* Below a hundredth of a pixel a streak is a disc. */
+    float motion2 = mx * mx + my * my;
+    df_i32 streak = motion2 > 1.0e-4f;
+    /* 16 / (5 pi): the capsule's extra energy per pixel of motion over the disc's per pixel of radius. */
+    float keep = streak ? df_splat_rcp(1.0f + 1.01859164f * (motion2 * df_splat_rsqrt(motion2)) * df_splat_rcp(r))
+                        : 1.0f;
 
     /* A disc widened to the minimum radius keeps the energy of its true size,
      * so distant particles fade instead of growing; a disc capped at the
@@ -177,7 +195,7 @@ DF_INLINE df_i32 df_splat_prepare(float x, float y, float z, float temperature, 
     float dark = df_splat_color(temperature, p, &cr, &cg, &cb);
     float alpha = p->alpha_by_age ? df_clampf(1.0f - age * p->inv_max_age, 0.0f, 1.0f) : 1.0f;
     float coverage = df_clampf(alpha * amplitude, 0.0f, 1.0f);
-    float a = coverage * DF_SPLAT_SCALE;
+    float a = coverage * DF_SPLAT_SCALE * keep;
     /* Colour never exceeds alpha here, so alpha < 0.5 counts means every
      * increment of every pixel rounds to 0: skipping changes nothing. */
     if (!(a >= 0.5f)) return 0;
@@ -191,12 +209,71 @@ DF_INLINE df_i32 df_splat_prepare(float x, float y, float z, float temperature, 
     s->sy = sy;
     s->radius = r;
     s->inv_radius2 = df_splat_rcp(r * r);
+    s->streak = streak;
+    s->mx = streak ? mx : 0.0f;
+    s->my = streak ? my : 0.0f;
+    s->inv_motion2 = streak ? df_splat_rcp(motion2) : 0.0f;
     /* Pixel i can be covered only if |i + 0.5 - sx| < r. */
-    s->x0 = df_clampi(df_splat_floor_i(sx - r - 0.5f) + 1, 0, c->width - 1);
-    s->x1 = df_clampi(df_splat_floor_i(sx + r - 0.5f), 0, c->width - 1);
-    s->y0 = df_clampi(df_splat_floor_i(sy - r - 0.5f) + 1, 0, c->height - 1);
-    s->y1 = df_clampi(df_splat_floor_i(sy + r - 0.5f), 0, c->height - 1);
+    s->x0 = df_clampi(df_splat_floor_i(lo_x - r - 0.5f) + 1, 0, c->width - 1);
+    s->x1 = df_clampi(df_splat_floor_i(hi_x + r - 0.5f), 0, c->width - 1);
+    s->y0 = df_clampi(df_splat_floor_i(lo_y - r - 0.5f) + 1, 0, c->height - 1);
+    s->y1 = df_clampi(df_splat_floor_i(hi_y + r - 0.5f), 0, c->height - 1);
     return s->x0 <= s->x1 && s->y0 <= s->y1;
+}
+
+/* Screen position (px) and depth along the view axis of a world point.
+ * Returns 0 for a non-finite point or one outside [near plane,
+ * DF_SPLAT_FAR]. */
+DF_INLINE df_i32 df_splat_project(float x, float y, float z, const df_render_params* p, float* sx, float* sy,
+                                  float* depth)
+{
+    const df_camera* c = &p->camera;
+    float vx = x - c->position[0];
+    float vy = y - c->position[1];
+    float vz = z - c->position[2];
+    float xc = vx * c->right[0] + vy * c->right[1] + vz * c->right[2];
+    float yc = vx * c->up[0] + vy * c->up[1] + vz * c->up[2];
+    float zc = vx * c->forward[0] + vy * c->forward[1] + vz * c->forward[2];
+    float sum = xc + yc + zc;
+    if (!((sum - sum) == 0.0f)) return 0; /* NaN or Inf somewhere */
+    if (!(zc >= p->near_plane) || zc > DF_SPLAT_FAR) return 0;
+    float inv_z = df_splat_rcp(zc);
+    *sx = (float)c->width * 0.5f + (c->focal_px * xc) * inv_z;
+    *sy = (float)c->height * 0.5f - (c->focal_px * yc) * inv_z;
+    *depth = zc;
+    return 1;
+}
+
+/* Projects and shades one still particle (df_splat_shade). Returns 0 when it
+ * contributes nothing: non-finite position, nearer than the near plane,
+ * off-screen, or too transparent. */
+DF_INLINE df_i32 df_splat_prepare(float x, float y, float z, float temperature, float age,
+                                  const df_render_params* p, df_splat_particle* s)
+{
+    const df_camera* c = &p->camera;
+    if (c->width <= 0 || c->height <= 0) return 0;
+    float sx, sy, zc;
+    if (!df_splat_project(x, y, z, p, &sx, &sy, &zc)) return 0;
+    return df_splat_shade(sx, sy, df_splat_rcp(zc), 0.0f, 0.0f, temperature, age, p, s);
+}
+
+/* The same for a particle moving at v (m/s): with the shutter open
+ * (p->shutter_close > p->shutter_open), its disc at the shutter's opening,
+ * streaked to where v takes it by the closing, sized at its depth at the
+ * frame's instant. Where either end leaves the view volume it is drawn still. */
+DF_INLINE df_i32 df_splat_prepare_moving(float x, float y, float z, float temperature, float age, float vx, float vy,
+                                         float vz, const df_render_params* p, df_splat_particle* s)
+{
+    if (!(p->shutter_close > p->shutter_open)) return df_splat_prepare(x, y, z, temperature, age, p, s);
+    const df_camera* c = &p->camera;
+    if (c->width <= 0 || c->height <= 0) return 0;
+    float t0 = p->shutter_open, t1 = p->shutter_close;
+    float sx = 0.0f, sy = 0.0f, zc = 0.0f, ax = 0.0f, ay = 0.0f, az = 0.0f, bx = 0.0f, by = 0.0f, bz = 0.0f;
+    if (!df_splat_project(x, y, z, p, &sx, &sy, &zc)) return 0;
+    if (!df_splat_project(x + vx * t0, y + vy * t0, z + vz * t0, p, &ax, &ay, &az) ||
+        !df_splat_project(x + vx * t1, y + vy * t1, z + vz * t1, p, &bx, &by, &bz))
+        return df_splat_shade(sx, sy, df_splat_rcp(zc), 0.0f, 0.0f, temperature, age, p, s);
+    return df_splat_shade(ax, ay, df_splat_rcp(zc), bx - ax, by - ay, temperature, age, p, s);
 }
 
 /* Falloff at pixel (px, py): (1 - d^2/r^2)^2 inside the disc, 0 outside. Its
@@ -209,11 +286,29 @@ DF_INLINE float df_splat_falloff(df_i32 px, df_i32 py, const df_splat_particle* 
     return u * u;
 }
 
-/* The fixed-point RGBA increments of one prepared particle at pixel (px, py),
- * each at most DF_SPLAT_SCALE. Returns 1 when the pixel is inside the disc. */
-DF_INLINE df_i32 df_splat_weight(df_i32 px, df_i32 py, const df_splat_particle* s, df_u32* increment)
+/* The same for a streak: the falloff of the distance to the segment its
+ * centre sweeps. */
+DF_INLINE float df_splat_streak_falloff(df_i32 px, df_i32 py, const df_splat_particle* s)
 {
-    float w = df_splat_falloff(px, py, s);
+    float dx = ((float)px + 0.5f) - s->sx;
+    float dy = ((float)py + 0.5f) - s->sy;
+    float t = df_clampf((dx * s->mx + dy * s->my) * s->inv_motion2, 0.0f, 1.0f);
+    dx = dx - t * s->mx;
+    dy = dy - t * s->my;
+    float u = df_maxf(1.0f - (dx * dx + dy * dy) * s->inv_radius2, 0.0f);
+    return u * u;
+}
+
+/* Either falloff, as the particle is still or streaked. */
+DF_INLINE float df_splat_any_falloff(df_i32 px, df_i32 py, const df_splat_particle* s)
+{
+    return s->streak ? df_splat_streak_falloff(px, py, s) : df_splat_falloff(px, py, s);
+}
+
+/* The fixed-point RGBA increments of a falloff w in [0, 1] of a prepared
+ * particle, each at most DF_SPLAT_SCALE. Returns 1 where w > 0. */
+DF_INLINE df_i32 df_splat_increments(float w, const df_splat_particle* s, df_u32* increment)
+{
     /* Values lie in [0.5, DF_SPLAT_SCALE + 0.5]: the signed conversion is exact
      * and, unlike float -> unsigned, a single vectorizable instruction. */
     increment[0] = (df_u32)(df_i32)(w * s->peak[0] + 0.5f);
@@ -221,6 +316,18 @@ DF_INLINE df_i32 df_splat_weight(df_i32 px, df_i32 py, const df_splat_particle* 
     increment[2] = (df_u32)(df_i32)(w * s->peak[2] + 0.5f);
     increment[3] = (df_u32)(df_i32)(w * s->peak[3] + 0.5f);
     return w > 0.0f;
+}
+
+/* The increments of a still particle at pixel (px, py); 1 inside its disc. */
+DF_INLINE df_i32 df_splat_weight(df_i32 px, df_i32 py, const df_splat_particle* s, df_u32* increment)
+{
+    return df_splat_increments(df_splat_falloff(px, py, s), s, increment);
+}
+
+/* The increments of a still or streaked particle at pixel (px, py). */
+DF_INLINE df_i32 df_splat_weight_any(df_i32 px, df_i32 py, const df_splat_particle* s, df_u32* increment)
+{
+    return df_splat_increments(df_splat_any_falloff(px, py, s), s, increment);
 }
 
 /* Passes (render.passes, docs/rendering.md "Passes"): per pixel
@@ -254,29 +361,6 @@ typedef struct {
 DF_INLINE df_i32 df_splat_quantize(float v, float scale)
 {
     return df_splat_floor_i(df_clampf(v * scale, -DF_PASS_LIMIT, DF_PASS_LIMIT) + 0.5f);
-}
-
-/* Screen position (px) and depth along the view axis of a world point, with
- * the very expressions of df_splat_prepare. Returns 0 for a non-finite point
- * or one outside [near plane, DF_SPLAT_FAR]. */
-DF_INLINE df_i32 df_splat_project(float x, float y, float z, const df_render_params* p, float* sx, float* sy,
-                                  float* depth)
-{
-    const df_camera* c = &p->camera;
-    float vx = x - c->position[0];
-    float vy = y - c->position[1];
-    float vz = z - c->position[2];
-    float xc = vx * c->right[0] + vy * c->right[1] + vz * c->right[2];
-    float yc = vx * c->up[0] + vy * c->up[1] + vz * c->up[2];
-    float zc = vx * c->forward[0] + vy * c->forward[1] + vz * c->forward[2];
-    float sum = xc + yc + zc;
-    if (!((sum - sum) == 0.0f)) return 0;
-    if (!(zc >= p->near_plane) || zc > DF_SPLAT_FAR) return 0;
-    float inv_z = df_splat_rcp(zc);
-    *sx = (float)c->width * 0.5f + (c->focal_px * xc) * inv_z;
-    *sy = (float)c->height * 0.5f - (c->focal_px * yc) * inv_z;
-    *depth = zc;
-    return 1;
 }
 
 /* The pass values of a particle df_splat_prepare accepted: its depth, its

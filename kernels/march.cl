@@ -1,8 +1,8 @@
 /* Volume rendering (render.mode "volume") with the shared body of
  * df_march.h: one work-item per pixel marches its ray through the medium (fire
  * voxels, soot voxels, bricks) and
- * writes its premultiplied RGBA and, with passes, its six pass values (depth,
- * temperature, emission r g b, smoke), each pass a plane of `pixels` floats. */
+ * writes its premultiplied RGBA and, with passes, its eight pass values (depth,
+ * temperature, emission r g b, smoke, motion x y), each a plane of `pixels` floats. */
 #include "df_march.h"
 
 __kernel void df_march_pixels(__global const float* fire, __global const float* soot,
@@ -21,4 +21,6 @@ __kernel void df_march_pixels(__global const float* fire, __global const float* 
     passes[pixels + i] = p.temperature;
     for (int c = 0; c < 3; ++c) passes[(size_t)(2 + c) * pixels + i] = p.emission[c];
     passes[(size_t)5 * pixels + i] = p.smoke;
+    passes[(size_t)6 * pixels + i] = p.motion[0];
+    passes[(size_t)7 * pixels + i] = p.motion[1];
 }

@@ -21,21 +21,24 @@
 /* Tile range of a particle that covers nothing. */
 #define DF_SPLAT_NO_TILES 0xffffffffu
 
-/* One work-item per particle: adds its disc's increments to the per-pixel
- * RGBA counters (width * height * 4 uints, cleared by the host). */
+/* One work-item per particle: adds its disc's (or streak's, with motion
+ * blur) increments to the per-pixel RGBA counters (width * height * 4 uints,
+ * cleared by the host). Every kernel takes the velocity columns; without
+ * motion blur (params.shutter_close <= params.shutter_open) they are not used. */
 __kernel void df_splat_particles(__global const float* x, __global const float* y, __global const float* z,
                                  __global const float* temperature, __global const float* age,
+                                 __global const float* vx, __global const float* vy, __global const float* vz,
                                  const uint count, const df_render_params params, __global uint* sums)
 {
     const uint i = get_global_id(0);
     if (i >= count) return;
     df_splat_particle s;
-    if (!df_splat_prepare(x[i], y[i], z[i], temperature[i], age[i], &params, &s)) return;
+    if (!df_splat_prepare_moving(x[i], y[i], z[i], temperature[i], age[i], vx[i], vy[i], vz[i], &params, &s)) return;
     const uint width = (uint)params.camera.width;
     for (df_i32 py = s.y0; py <= s.y1; ++py) {
         for (df_i32 px = s.x0; px <= s.x1; ++px) {
             df_u32 inc[4];
-            if (!df_splat_weight(px, py, &s, inc)) continue;
+            if (!df_splat_weight_any(px, py, &s, inc)) continue;
             __global uint* sum = sums + ((uint)py * width + (uint)px) * 4u;
             if (inc[0]) atomic_add(sum + 0, inc[0]);
             if (inc[1]) atomic_add(sum + 1, inc[1]);
@@ -49,12 +52,13 @@ __kernel void df_splat_particles(__global const float* x, __global const float* 
  * touches, packed as (tx0 | tx1 << 16, ty0 | ty1 << 16). */
 __kernel void df_splat_tile_ranges(__global const float* x, __global const float* y, __global const float* z,
                                    __global const float* temperature, __global const float* age,
+                                   __global const float* vx, __global const float* vy, __global const float* vz,
                                    const uint count, const df_render_params params, __global uint2* range)
 {
     const uint i = get_global_id(0);
     if (i >= count) return;
     df_splat_particle s;
-    const df_i32 visible = df_splat_prepare(x[i], y[i], z[i], temperature[i], age[i], &params, &s);
+    const df_i32 visible = df_splat_prepare_moving(x[i], y[i], z[i], temperature[i], age[i], vx[i], vy[i], vz[i], &params, &s);
     uint2 r = (uint2)(DF_SPLAT_NO_TILES, DF_SPLAT_NO_TILES);
     if (visible) {
         r.x = (uint)(s.x0 / DF_SPLAT_TILE) | ((uint)(s.x1 / DF_SPLAT_TILE) << 16);
@@ -107,6 +111,7 @@ __kernel void df_splat_tile_fill(__global const uint2* range, const uint count, 
  * scan of pass 2 at index t * blocks); the list ends where tile t + 1's starts. */
 __kernel void df_splat_tiles(__global const float* x, __global const float* y, __global const float* z,
                              __global const float* temperature, __global const float* age,
+                             __global const float* vx, __global const float* vy, __global const float* vz,
                              const df_render_params params, __global const uint* offset, const uint blocks,
                              const uint tiles_x, const uint tiles, __global const uint* list, __global uint* sums)
 {
@@ -122,14 +127,14 @@ __kernel void df_splat_tiles(__global const float* x, __global const float* y, _
          * particle (measured: 190 vs 320 ms for the benchmark's 1.5 M). */
         const uint i = list[k];
         df_splat_particle s;
-        if (!df_splat_prepare(x[i], y[i], z[i], temperature[i], age[i], &params, &s)) continue;
+        if (!df_splat_prepare_moving(x[i], y[i], z[i], temperature[i], age[i], vx[i], vy[i], vz[i], &params, &s)) continue;
         const df_i32 x0 = max(s.x0, tx0), x1 = min(s.x1, tx0 + DF_SPLAT_TILE - 1);
         const df_i32 y0 = max(s.y0, ty0), y1 = min(s.y1, ty0 + DF_SPLAT_TILE - 1);
         for (df_i32 py = y0; py <= y1; ++py) {
             __global uint* row = sums + (uint)py * width * 4u;
             for (df_i32 px = x0; px <= x1; ++px) {
                 df_u32 inc[4];
-                df_splat_weight(px, py, &s, inc);
+                df_splat_weight_any(px, py, &s, inc);
                 __global uint* sum = row + (uint)px * 4u;
                 sum[0] += inc[0];
                 sum[1] += inc[1];
@@ -164,14 +169,14 @@ __kernel void df_splat_particles_passes(__global const float* x, __global const 
     const uint i = get_global_id(0);
     if (i >= count) return;
     df_splat_particle s;
-    if (!df_splat_prepare(x[i], y[i], z[i], temperature[i], age[i], &params, &s)) return;
+    if (!df_splat_prepare_moving(x[i], y[i], z[i], temperature[i], age[i], vx[i], vy[i], vz[i], &params, &s)) return;
     df_splat_pass q;
     df_splat_prepare_pass(x[i], y[i], z[i], temperature[i], vx[i], vy[i], vz[i], frame_time, &params, &q);
     const uint width = (uint)params.camera.width;
     for (df_i32 py = s.y0; py <= s.y1; ++py) {
         for (df_i32 px = s.x0; px <= s.x1; ++px) {
             df_u32 inc[4];
-            if (!df_splat_weight(px, py, &s, inc)) continue;
+            if (!df_splat_weight_any(px, py, &s, inc)) continue;
             const uint pixel = (uint)py * width + (uint)px;
             __global uint* sum = sums + pixel * 4u;
             if (inc[0]) atomic_add(sum + 0, inc[0]);
@@ -206,7 +211,7 @@ __kernel void df_splat_tiles_passes(__global const float* x, __global const floa
     for (uint k = begin; k < end; ++k) {
         const uint i = list[k];
         df_splat_particle s;
-        if (!df_splat_prepare(x[i], y[i], z[i], temperature[i], age[i], &params, &s)) continue;
+        if (!df_splat_prepare_moving(x[i], y[i], z[i], temperature[i], age[i], vx[i], vy[i], vz[i], &params, &s)) continue;
         df_splat_pass q;
         df_splat_prepare_pass(x[i], y[i], z[i], temperature[i], vx[i], vy[i], vz[i], frame_time, &params, &q);
         const df_i32 x0 = max(s.x0, tx0), x1 = min(s.x1, tx0 + DF_SPLAT_TILE - 1);
@@ -214,7 +219,7 @@ __kernel void df_splat_tiles_passes(__global const float* x, __global const floa
         for (df_i32 py = y0; py <= y1; ++py) {
             for (df_i32 px = x0; px <= x1; ++px) {
                 df_u32 inc[4];
-                df_splat_weight(px, py, &s, inc);
+                df_splat_weight_any(px, py, &s, inc);
                 const uint pixel = (uint)py * width + (uint)px;
                 __global uint* sum = sums + pixel * 4u;
                 sum[0] += inc[0];

@@ -24,6 +24,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_jet.cpp
   test_jitter.cpp
   test_math.cpp
+  test_motion_blur.cpp
   test_noise.cpp
   test_opencl.cpp
   test_opencl_paths.cpp

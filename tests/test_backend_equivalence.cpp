@@ -652,6 +652,50 @@ TEST_P(BackendEquivalence, SplatMatchesSerial)
     EXPECT_TRUE(std::all_of(empty.rgba.begin(), empty.rgba.end(), [](float v) { return v == 0.0f; }));
 }
 
+// Motion blur: every particle streaked along its own velocity (some fast,
+// some still, one non-finite), with and without passes, and particles
+// without velocity columns drawn still.
+TEST_P(BackendEquivalence, MotionBlurredSplatMatchesSerial)
+{
+    FireParticles particles = splat_particles();
+    std::mt19937 rng(4242);
+    std::uniform_real_distribution<float> speed(-3.0f, 3.0f);
+    for (std::size_t i = 0; i < particles.x.size(); ++i) {
+        const bool still = i % 7 == 0;
+        particles.vx.push_back(still ? 0.0f : speed(rng));
+        particles.vy.push_back(still ? 0.0f : 2.0f + speed(rng));
+        particles.vz.push_back(still ? 0.0f : speed(rng));
+    }
+    particles.vx[3] = std::numeric_limits<float>::quiet_NaN();
+    Scene scene;
+    scene.render.width = 240;
+    scene.render.height = 180;
+    scene.render.motion_blur.enabled = true;
+    scene.render.motion_blur.shutter_open = -0.3f;
+    scene.render.motion_blur.shutter_close = 0.6f;
+    const df_render_params params = make_render_params(scene, 0.0);
+    ASSERT_GT(params.shutter_close, params.shutter_open);
+    for (const bool passes : {false, true}) {
+        SCOPED_TRACE(passes ? "with passes" : "beauty only");
+        Image got, expected;
+        got.request.passes = expected.request.passes = passes;
+        got.request.frame_time = expected.request.frame_time = 1.0f / 24.0f;
+        backend_->splat(particles, params, got);
+        reference_->splat(particles, params, expected);
+        EXPECT_TRUE(images_match(got, expected, kExactImage));
+        EXPECT_EQ(got.motion, expected.motion);
+        EXPECT_EQ(got.depth, expected.depth);
+    }
+    FireParticles no_velocity = splat_particles();
+    Image got, expected, still;
+    backend_->splat(no_velocity, params, got);
+    reference_->splat(no_velocity, params, expected);
+    EXPECT_TRUE(images_match(got, expected, kExactImage));
+    scene.render.motion_blur.enabled = false;
+    reference_->splat(no_velocity, make_render_params(scene, 0.0), still);
+    EXPECT_TRUE(images_match(expected, still, kExactImage));
+}
+
 // A whole run of the shipped campfire scene: per-frame counts equal to serial
 // while the structure (splines, segments, control points) is the same, and
 // run-level aggregates within 2 %. Host backends are bit-identical, so for

@@ -132,7 +132,7 @@ struct CampfireFrame {
     std::unique_ptr<Simulation> simulation;
     df_render_params render{};
 
-    explicit CampfireFrame(int frames, bool passes = false)
+    explicit CampfireFrame(int frames, bool passes = false, bool blur = false)
     {
         const SceneParseResult parsed = parse_scene_file(std::string(DRAGONFIRE_SOURCE_DIR) + "/scenes/campfire.json");
         EXPECT_TRUE(parsed.scene.has_value());
@@ -143,6 +143,7 @@ struct CampfireFrame {
         scene.render.passes = passes;
         scene.render.mode = RenderMode::volume;
         scene.volume.voxel_size = 0.02f;
+        scene.render.motion_blur.enabled = blur;
         simulation = std::make_unique<Simulation>(scene, *backend);
         for (int n = 0; n < frames; ++n) simulation->step();
         render = make_render_params(scene, simulation->time());
@@ -154,6 +155,7 @@ struct CampfireFrame {
         VolumeMedium m;
         begin_medium(scene, simulation->time(), grid, simulation->smoke(), m);
         shade_medium(scene, simulation->time(), grid, render, m, 0, m.fire_voxels());
+        blur_fire(grid, m);
         for (int axis = 0; axis < 3; ++axis) spread_fire(m, axis, 0, fire_lines(m, axis));
         add_soot(scene, simulation->time(), simulation->smoke(), m);
         mark_bricks(m);
@@ -291,10 +293,11 @@ TEST(VolumeMarch, RenderModeVolumeRendersThroughTheSimulation)
     EXPECT_GT(sum_of(image.rgba, 0, 4), 0.0);
     EXPECT_EQ(image.depth.size(), image.pixels());
     EXPECT_EQ(image.smoke.size(), image.pixels());
-    EXPECT_TRUE(image.motion.empty()) << "the grid is of one instant: no motion pass";
+    EXPECT_EQ(image.motion.size(), 2 * image.pixels());
     // Where fire or smoke shows, the depth lies around the fire (2.8 m away);
     // where the fire glows, its temperature is above the ambient 300 K.
-    std::size_t covered = 0, glowing = 0;
+    // The gas rises: the motion pass points up the image where it glows.
+    std::size_t covered = 0, glowing = 0, rising = 0;
     for (std::size_t i = 0; i < image.pixels(); ++i) {
         if (image.rgba[i * 4 + 3] >= 0.5f) {
             ++covered;
@@ -304,10 +307,13 @@ TEST(VolumeMarch, RenderModeVolumeRendersThroughTheSimulation)
         if (image.emission[i] > 0.01f) {
             ++glowing;
             EXPECT_GT(image.temperature[i], 300.0f);
+            rising += image.motion[image.pixels() + i] > 0.0f;
         }
+        EXPECT_TRUE(std::isfinite(image.motion[i]) && std::isfinite(image.motion[image.pixels() + i]));
     }
     EXPECT_GT(covered, 0u);
     EXPECT_GT(glowing, 0u);
+    EXPECT_GT(rising, glowing * 9 / 10);
 }
 
 TEST(VolumeMarch, HostilePuffsAreSkippedAndTooMuchSmokeIsRefusedNamingTheKey)
@@ -365,6 +371,143 @@ TEST(VolumeMarch, ScenesNameABadRenderMode)
     EXPECT_EQ(good.scene->render.volume.step, 0.25f);
 }
 
+// Motion blur ---------------------------------------------------------------------
+
+// A 1 cm grid of 9^3 voxels around the origin with fire in the middle voxel
+// alone, moving at velocity (m/s).
+VolumeGrid one_moving_voxel(float vx, float vy, float vz)
+{
+    VolumeGrid grid;
+    grid.voxel_size = 0.01f;
+    grid.ambient_temperature = 300.0f;
+    for (auto& l : grid.lattice) l = -4;
+    grid.nx = grid.ny = grid.nz = 9;
+    for (int a = 0; a < 3; ++a) grid.origin[a] = float(grid.lattice[a]) * grid.voxel_size;
+    for (auto* c : {&grid.density, &grid.flame, &grid.vel_x, &grid.vel_y, &grid.vel_z, &grid.soot})
+        c->assign(grid.voxels(), 0.0f);
+    grid.temperature.assign(grid.voxels(), 300.0f);
+    const std::size_t v = grid.index(4, 4, 4);
+    grid.density[v] = 2.0f;
+    grid.flame[v] = 1.5f;
+    grid.temperature[v] = 1300.0f;
+    grid.vel_x[v] = vx;
+    grid.vel_y[v] = vy;
+    grid.vel_z[v] = vz;
+    return grid;
+}
+
+// The medium of grid without spreading, blurred as the scene says; the
+// coverage-weighted centre of the fire, in metres, in centre[].
+VolumeMedium blurred_medium(const Scene& scene, const VolumeGrid& grid, double centre[3])
+{
+    VolumeMedium m;
+    begin_medium(scene, 0.0, grid, SmokeParticles{}, m);
+    m.spread = 0;
+    shade_medium(scene, 0.0, grid, make_render_params(scene, 0.0), m, 0, m.fire_voxels());
+    blur_fire(grid, m);
+    const df_march_lattice& l = m.params.fire;
+    double total = 0.0, moment[3] = {0.0, 0.0, 0.0};
+    for (int k = 0; k < l.nz; ++k)
+        for (int j = 0; j < l.ny; ++j)
+            for (int i = 0; i < l.nx; ++i) {
+                const double c = m.fire[(std::size_t(i) + std::size_t(l.nx) * (j + std::size_t(l.ny) * k)) *
+                                            DF_MARCH_CHANNELS + DF_MC_COVERAGE];
+                const int v[3] = {i, j, k};
+                total += c;
+                for (int a = 0; a < 3; ++a) moment[a] += c * (l.origin[a] + (v[a] + 0.5) * l.size);
+            }
+    for (int a = 0; a < 3; ++a) centre[a] = total > 0.0 ? moment[a] / total : 0.0;
+    return m;
+}
+
+TEST(VolumeMotionBlur, AVoxelsLightIsLaidAlongItsPathOverTheShutter)
+{
+    CampfireFrame frame(0);
+    Scene& scene = frame.scene;
+    scene.render.particle_size = AnimatedFloat(0.005f);  // no spreading
+    scene.render.motion_blur.enabled = true;
+    scene.render.motion_blur.shutter_open = 0.0f;  // opens at the frame, closes half a frame later
+    scene.render.motion_blur.shutter_close = 0.5f;
+    const VolumeGrid grid = one_moving_voxel(1.2f, 0.0f, -0.6f);
+    double still[3], moved[3];
+    Scene off = scene;
+    off.render.motion_blur.enabled = false;
+    const VolumeMedium a = blurred_medium(off, grid, still);
+    const VolumeMedium b = blurred_medium(scene, grid, moved);
+    EXPECT_EQ(a.blur, 0);
+    ASSERT_GT(b.blur, 0);
+    // Nothing gained or lost, in any channel.
+    for (int c = 0; c < DF_MARCH_CHANNELS; ++c) {
+        const double before = sum_of(a.fire, c, DF_MARCH_CHANNELS), after = sum_of(b.fire, c, DF_MARCH_CHANNELS);
+        EXPECT_NEAR(after, before, 1e-5 * std::abs(before) + 1e-9) << "channel " << c;
+    }
+    // Its centre moves to where it is at mid-shutter, a quarter frame on.
+    const double t = 0.25 / scene.fps;
+    EXPECT_NEAR(moved[0] - still[0], 1.2 * t, 1e-4);
+    EXPECT_NEAR(moved[1] - still[1], 0.0, 1e-6);
+    EXPECT_NEAR(moved[2] - still[2], -0.6 * t, 1e-4);
+    // And it is spread over the path, 2.5 cm of it: no voxel keeps half.
+    float peak = 0.0f;
+    for (std::size_t v = 0; v < b.fire_voxels(); ++v) peak = std::max(peak, b.fire[v * DF_MARCH_CHANNELS + DF_MC_COVERAGE]);
+    EXPECT_LT(peak, 0.5 * sum_of(a.fire, DF_MC_COVERAGE, DF_MARCH_CHANNELS));
+    // A still voxel or a shut shutter changes nothing, bit for bit.
+    double ignored[3];
+    const VolumeMedium c = blurred_medium(scene, one_moving_voxel(0.0f, 0.0f, 0.0f), ignored);
+    EXPECT_EQ(c.blur, 0);
+    Scene shut = scene;
+    shut.render.motion_blur.shutter_open = shut.render.motion_blur.shutter_close;
+    const VolumeMedium d = blurred_medium(shut, grid, ignored);
+    EXPECT_TRUE(same_bits(d.fire, a.fire));
+}
+
+TEST(VolumeMotionBlur, AVeryFastVoxelStaysInsideTheWindow)
+{
+    CampfireFrame frame(0);
+    frame.scene.render.motion_blur.enabled = true;
+    double centre[3];
+    const VolumeMedium m = blurred_medium(frame.scene, one_moving_voxel(1.0e4f, 0.0f, 0.0f), centre);
+    EXPECT_LE(m.blur, 32);
+    const VolumeMedium still = blurred_medium(frame.scene, one_moving_voxel(0.0f, 0.0f, 0.0f), centre);
+    EXPECT_NEAR(sum_of(m.fire, DF_MC_COVERAGE, DF_MARCH_CHANNELS), sum_of(still.fire, DF_MC_COVERAGE, DF_MARCH_CHANNELS),
+                1e-4 * sum_of(still.fire, DF_MC_COVERAGE, DF_MARCH_CHANNELS));
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    const VolumeMedium bad = blurred_medium(frame.scene, one_moving_voxel(nan, 1.0f, 0.0f), centre);
+    for (float v : bad.fire) ASSERT_TRUE(std::isfinite(v));
+}
+
+TEST(VolumeMotionBlur, APuffIsLaidAlongItsPathWithItsSoot)
+{
+    CampfireFrame frame(0);
+    SmokeParticles one;
+    one.resize(1);
+    one.x[0] = 0.0f, one.y[0] = 0.5f, one.z[0] = 0.0f;
+    one.size[0] = 0.2f;
+    one.density[0] = 0.3f;
+    one.vx[0] = 0.0f, one.vy[0] = 4.0f, one.vz[0] = 0.0f;
+    VolumeGrid empty;  // no fire, 1 cm voxels: 4 cm soot voxels
+    empty.voxel_size = 0.01f;
+    const auto soot = [&](bool blur) {
+        Scene scene = frame.scene;
+        scene.render.motion_blur.enabled = blur;
+        scene.render.motion_blur.shutter_open = -0.5f;
+        scene.render.motion_blur.shutter_close = 0.5f;
+        VolumeMedium m;
+        begin_medium(scene, 0.0, empty, one, m);
+        add_soot(scene, 0.0, one, m);
+        return m;
+    };
+    const VolumeMedium still = soot(false), moving = soot(true);
+    const double a = sum_of(still.soot, 0, 1), b = sum_of(moving.soot, 0, 1);
+    ASSERT_GT(a, 0.0);
+    // Over a frame at 4 m/s it travels 17 cm, as far as it is wide: the same
+    // soot (the lattice holds the whole path), taller and fainter.
+    EXPECT_NEAR(b * std::pow(double(moving.params.soot.size), 3), a * std::pow(double(still.params.soot.size), 3),
+                0.02 * a * std::pow(double(still.params.soot.size), 3));
+    EXPECT_GT(moving.params.soot.ny, still.params.soot.ny);
+    EXPECT_LT(*std::max_element(moving.soot.begin(), moving.soot.end()),
+              0.8f * *std::max_element(still.soot.begin(), still.soot.end()));
+}
+
 // Every backend against the serial reference ----------------------------------
 
 class MarchEquivalence : public ::testing::TestWithParam<std::string> {};
@@ -377,13 +520,15 @@ TEST_P(MarchEquivalence, CampfireFramesMatchSerialBitForBit)
     } catch (const BackendError& e) {
         GTEST_SKIP() << "backend '" << GetParam() << "' cannot start here: " << e.what();
     }
-    for (bool passes : {false, true}) {
-        CampfireFrame frame(32, passes);
+    for (const auto& [passes, blur] : {std::pair{false, false}, std::pair{true, false}, std::pair{true, true}}) {
+        CampfireFrame frame(32, passes, blur);
         const VolumeMedium m = frame.medium();
+        if (blur) EXPECT_GT(m.blur, 0);
         Image want, got;
         frame.backend->march(m, frame.render, want);
         backend->march(m, frame.render, got);
-        const std::string where = GetParam() + (passes ? " with passes" : "");
+        const std::string where = GetParam() + (passes ? " with passes" : "") + (blur ? " and motion blur" : "");
+        EXPECT_TRUE(same_bits(want.motion, got.motion)) << where;
         EXPECT_GT(sum_of(want.rgba, 0, 4), 0.0) << where;
         EXPECT_TRUE(same_bits(want.rgba, got.rgba)) << where;
         EXPECT_TRUE(same_bits(want.depth, got.depth)) << where;

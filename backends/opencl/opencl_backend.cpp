@@ -787,7 +787,7 @@ void OpenCLBackendImpl::march(const VolumeMedium& medium, const df_render_params
     begin_march_image(params, medium.params, image);
     const std::size_t pixels = image.pixels();
     if (pixels == 0) return;
-    if (pixels * 6 > 0xffffffffu) throw BackendError("OpenCL march: image too large for 32-bit indexing");
+    if (pixels * 8 > 0xffffffffu) throw BackendError("OpenCL march: image too large for 32-bit indexing");
     if (!march_program_) {
         march_program_ = build_embedded("march.cl", "");
         march_pixels_ = kernel(march_program_, "df_march_pixels");
@@ -805,19 +805,20 @@ void OpenCLBackendImpl::march(const VolumeMedium& medium, const df_render_params
     upload(march_soot_, medium.soot.data(), medium.soot.size() * sizeof(float));
     upload(march_bricks_, medium.bricks.data(), medium.bricks.size());
     reserve(march_rgba_, pixels * 4 * sizeof(float));
-    reserve(march_passes_, passes ? pixels * 6 * sizeof(float) : 0);
+    reserve(march_passes_, passes ? pixels * 8 * sizeof(float) : 0);
     const cl_uint count = static_cast<cl_uint>(pixels);
     args(k, march_fire_, march_soot_, march_bricks_, medium.params, params, count, march_rgba_, march_passes_);
     launch(k, pixels, march_group_, "clEnqueueNDRangeKernel df_march_pixels");
     download(march_rgba_, image.rgba.data(), pixels * 4 * sizeof(float));
     if (!passes) return;
-    march_passes_host_.resize(pixels * 6);
-    download(march_passes_, march_passes_host_.data(), pixels * 6 * sizeof(float));
+    march_passes_host_.resize(pixels * 8);
+    download(march_passes_, march_passes_host_.data(), pixels * 8 * sizeof(float));
     const float* plane = march_passes_host_.data();
     std::copy(plane, plane + pixels, image.depth.begin());
     std::copy(plane + pixels, plane + 2 * pixels, image.temperature.begin());
     std::copy(plane + 2 * pixels, plane + 5 * pixels, image.emission.begin());
     std::copy(plane + 5 * pixels, plane + 6 * pixels, image.smoke.begin());
+    std::copy(plane + 6 * pixels, plane + 8 * pixels, image.motion.begin());
 }
 
 // Splat ---------------------------------------------------------------------
@@ -836,13 +837,19 @@ void OpenCLBackendImpl::splat(const FireParticles& particles, const df_render_pa
     const Image::Request request = image.request;
     const bool moving = velocity_column(particles.vx, n) && velocity_column(particles.vy, n) &&
                         velocity_column(particles.vz, n);
+    // Particles without velocities are drawn still, as the serial reference
+    // draws them (at zero velocity); the kernels then read no velocity.
+    df_render_params still_params = params;
+    if (!moving) still_params.shutter_open = still_params.shutter_close = 0.0f;
+    const df_render_params& P = still_params;
+    const bool streaked = P.shutter_close > P.shutter_open;
     if (request.passes && !moving) splat_no_velocity_.assign(n, 0.0f);
     const std::vector<float>* still = &splat_no_velocity_;
     const std::vector<float>* columns[8] = {&particles.x,  &particles.y,  &particles.z,
                                             &particles.temperature, &particles.age,
                                             moving ? &particles.vx : still, moving ? &particles.vy : still,
                                             moving ? &particles.vz : still};
-    const int column_count = request.passes ? 8 : 5;
+    const int column_count = request.passes || streaked ? 8 : 5;
     // The particle columns in place (shared memory) or copied in; released
     // after the image's blocking read, when no kernel uses them any more.
     HostViews views(context_.get(), queue_.get());
@@ -857,13 +864,15 @@ void OpenCLBackendImpl::splat(const FireParticles& particles, const df_render_pa
             inputs[i] = splat_particle_[i].mem.get();
         }
     }
+    // Unread velocity arguments: any buffer of n floats.
+    for (int i = column_count; i < 8; ++i) inputs[i] = inputs[0];
     zero(splat_sums_, pixels * 4 * sizeof(cl_uint));
     if (request.passes) zero(splat_pass_sums_, pixels * DF_PASS_CHANNELS * sizeof(cl_ulong));
     if (n > 0) {
         if (splat_tiles_)
-            splat_with_tiles(inputs, n, params, request);
+            splat_with_tiles(inputs, n, P, request);
         else
-            splat_with_atomics(inputs, n, params, request);
+            splat_with_atomics(inputs, n, P, request);
     }
     reserve(splat_rgba_, pixels * 4 * sizeof(float));
     const ClKernel& f = splat_finish_;
@@ -903,10 +912,10 @@ void OpenCLBackendImpl::splat_with_atomics(const cl_mem* particles, std::size_t 
         return;
     }
     const ClKernel& k = splat_particles_;
-    for (cl_uint i = 0; i < 5; ++i) arg(k, i, particles[i]);
-    arg(k, 5, static_cast<cl_uint>(n));
-    arg(k, 6, params);
-    arg(k, 7, splat_sums_);
+    for (cl_uint i = 0; i < 8; ++i) arg(k, i, particles[i]);
+    arg(k, 8, static_cast<cl_uint>(n));
+    arg(k, 9, params);
+    arg(k, 10, splat_sums_);
     launch(k, n, splat_group_, "clEnqueueNDRangeKernel df_splat_particles");
 }
 
@@ -923,10 +932,10 @@ void OpenCLBackendImpl::splat_with_tiles(const cl_mem* particles, std::size_t n,
 
     reserve(splat_range_, n * sizeof(cl_uint2));
     const ClKernel& r = splat_tile_ranges_;
-    for (cl_uint i = 0; i < 5; ++i) arg(r, i, particles[i]);
-    arg(r, 5, static_cast<cl_uint>(n));
-    arg(r, 6, params);
-    arg(r, 7, splat_range_);
+    for (cl_uint i = 0; i < 8; ++i) arg(r, i, particles[i]);
+    arg(r, 8, static_cast<cl_uint>(n));
+    arg(r, 9, params);
+    arg(r, 10, splat_range_);
     launch(r, n, splat_group_, "clEnqueueNDRangeKernel df_splat_tile_ranges");
 
     zero(splat_tile_count_buffer_, bins * sizeof(cl_uint));
@@ -977,14 +986,14 @@ void OpenCLBackendImpl::splat_with_tiles(const cl_mem* particles, std::size_t n,
         return;
     }
     const ClKernel& t = splat_tiles_kernel_;
-    for (cl_uint i = 0; i < 5; ++i) arg(t, i, particles[i]);
-    arg(t, 5, params);
-    arg(t, 6, splat_tile_offset_);
-    arg(t, 7, static_cast<cl_uint>(blocks));
-    arg(t, 8, static_cast<cl_uint>(tiles_x));
-    arg(t, 9, static_cast<cl_uint>(tiles));
-    arg(t, 10, splat_tile_list_);
-    arg(t, 11, splat_sums_);
+    for (cl_uint i = 0; i < 8; ++i) arg(t, i, particles[i]);
+    arg(t, 8, params);
+    arg(t, 9, splat_tile_offset_);
+    arg(t, 10, static_cast<cl_uint>(blocks));
+    arg(t, 11, static_cast<cl_uint>(tiles_x));
+    arg(t, 12, static_cast<cl_uint>(tiles));
+    arg(t, 13, splat_tile_list_);
+    arg(t, 14, splat_sums_);
     launch(t, tiles, tile_group_, "clEnqueueNDRangeKernel df_splat_tiles");
 }
 

@@ -322,8 +322,11 @@ std::size_t fire_chunk(const float* tables, const float* profiles, const df_fire
 
 // Splatting -----------------------------------------------------------------------
 
-// Splats particles [first, last) into one accumulator. Flattened, so the
-// shared prepare and weight bodies are always inlined.
+// Splats particles [first, last) into one accumulator; kMoving: streaked
+// along their velocity over the shutter (motion blur), which needs the
+// velocity columns. Flattened, so the shared prepare and weight bodies are
+// always inlined.
+template <bool kMoving>
 __attribute__((flatten)) void splat_range(const FireParticles& p, std::size_t first, std::size_t last,
                                           const df_render_params& P, df_u32* acc, df_i32 width)
 {
@@ -334,7 +337,10 @@ __attribute__((flatten)) void splat_range(const FireParticles& p, std::size_t fi
     const float* a = p.age.data();
     for (std::size_t i = first; i < last; ++i) {
         df_splat_particle sp;
-        if (df_splat_prepare(x[i], y[i], z[i], T[i], a[i], &P, &sp)) splat_accumulate(sp, acc, width);
+        const df_i32 visible =
+            kMoving ? df_splat_prepare_moving(x[i], y[i], z[i], T[i], a[i], p.vx[i], p.vy[i], p.vz[i], &P, &sp)
+                    : df_splat_prepare(x[i], y[i], z[i], T[i], a[i], &P, &sp);
+        if (visible) splat_accumulate(sp, acc, width);
     }
 }
 
@@ -350,11 +356,12 @@ __attribute__((flatten)) void splat_range_passes(const FireParticles& p, std::si
     const float* vz = velocity_column(p.vz, n);
     const bool moving = vx && vy && vz;
     for (std::size_t i = first; i < last; ++i) {
+        const float v[3] = {moving ? vx[i] : 0.0f, moving ? vy[i] : 0.0f, moving ? vz[i] : 0.0f};
         df_splat_particle sp;
-        if (!df_splat_prepare(p.x[i], p.y[i], p.z[i], p.temperature[i], p.age[i], &P, &sp)) continue;
+        if (!df_splat_prepare_moving(p.x[i], p.y[i], p.z[i], p.temperature[i], p.age[i], v[0], v[1], v[2], &P, &sp))
+            continue;
         df_splat_pass q;
-        df_splat_prepare_pass(p.x[i], p.y[i], p.z[i], p.temperature[i], moving ? vx[i] : 0.0f,
-                              moving ? vy[i] : 0.0f, moving ? vz[i] : 0.0f, frame_time, &P, &q);
+        df_splat_prepare_pass(p.x[i], p.y[i], p.z[i], p.temperature[i], v[0], v[1], v[2], frame_time, &P, &q);
         splat_accumulate_passes(sp, q, acc, pass_acc, width);
     }
 }
@@ -489,6 +496,8 @@ public:
             image.clear_passes();
         const std::size_t n = std::min({particles.x.size(), particles.y.size(), particles.z.size(),
                                         particles.temperature.size(), particles.age.size()});
+        const bool streaked = P.shutter_close > P.shutter_open && velocity_column(particles.vx, n) &&
+                              velocity_column(particles.vy, n) && velocity_column(particles.vz, n);
         const std::size_t buffer_bytes = std::max<std::size_t>(
             1, pixels * (4 * sizeof(df_u32) + (passes ? DF_PASS_CHANNELS * sizeof(df_splat_u64) : 0)));
         const int team = n < kParallelSplats
@@ -518,8 +527,10 @@ public:
                 const std::size_t last = std::min(n, first + kSplatChunk);
                 if (passes)
                     splat_range_passes(particles, first, last, P, frame_time, acc, pass_acc, width);
+                else if (streaked)
+                    splat_range<true>(particles, first, last, P, acc, width);
                 else
-                    splat_range(particles, first, last, P, acc, width);
+                    splat_range<false>(particles, first, last, P, acc, width);
             }  // implicit barrier: every particle is in some accumulator
             // Merge chunk by chunk (each stays in L1): add every accumulator
             // into the first, clearing what was read, then the tone curve.

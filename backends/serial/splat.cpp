@@ -34,8 +34,9 @@ void splat_serial(const FireParticles& particles, const df_render_params& params
     const bool moving = vx && vy && vz;
     for (std::size_t i = 0; i < n; ++i) {
         df_splat_particle s;
-        if (!df_splat_prepare(particles.x[i], particles.y[i], particles.z[i], particles.temperature[i],
-                              particles.age[i], &params, &s))
+        if (!df_splat_prepare_moving(particles.x[i], particles.y[i], particles.z[i], particles.temperature[i],
+                                     particles.age[i], moving ? vx[i] : 0.0f, moving ? vy[i] : 0.0f,
+                                     moving ? vz[i] : 0.0f, &params, &s))
             continue;
         if (!passes) {
             splat_accumulate(s, sums.data(), width);

@@ -139,6 +139,14 @@ struct VolumeRenderSettings {
     AnimatedFloat soot_absorption{1.0f};         // a puff's optical depth through its centre per unit of its density
 };
 
+// render.motion_blur (docs/rendering.md "Motion blur"): both renderers draw
+// what moves where it goes while the shutter is open.
+struct MotionBlurSettings {
+    bool enabled = false;
+    float shutter_open = -0.25f;  // frames from the frame's instant (a 180-degree shutter, centred)
+    float shutter_close = 0.25f;
+};
+
 struct RenderSettings {
     int width = 640;
     int height = 480;
@@ -156,6 +164,7 @@ struct RenderSettings {
     bool passes = false;  // EXR passes: Z, temperature, motion, emission, smoke (docs/rendering.md "Passes")
     RenderMode mode = RenderMode::splat;
     VolumeRenderSettings volume;
+    MotionBlurSettings motion_blur;
 };
 
 // LF02's level-1 flow noise (docs/model.md "Noise levels"): a divergence-free

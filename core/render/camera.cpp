@@ -115,6 +115,10 @@ df_render_params make_render_params(const Scene& scene, double time)
     p.max_radius_px = kMaxRadiusPx;
     p.inv_min_radius_px = 1.0f / kMinRadiusPx;
 
+    const Shutter shutter = shutter_of(scene);
+    p.shutter_open = shutter.open;
+    p.shutter_close = shutter.close;
+
     p.color_mode = scene.render.color == ColorMode::blackbody ? DF_COLOR_BLACKBODY : DF_COLOR_RAMP;
     if (p.color_mode == DF_COLOR_BLACKBODY) {
         const std::optional<double> white = scene.render.white_temperature;
@@ -122,6 +126,17 @@ df_render_params make_render_params(const Scene& scene, double time)
                              finite_or(scene.render.blackbody_exposure.at(time), 0.0f), scene.render.darkening, &p);
     }
     return p;
+}
+
+Shutter shutter_of(const Scene& scene)
+{
+    const MotionBlurSettings& blur = scene.render.motion_blur;
+    Shutter shutter;
+    if (blur.enabled && blur.shutter_close > blur.shutter_open && scene.fps > 0.0) {
+        shutter.open = static_cast<float>(blur.shutter_open / scene.fps);
+        shutter.close = static_cast<float>(blur.shutter_close / scene.fps);
+    }
+    return shutter;
 }
 
 }  // namespace dragonfire::core

@@ -20,16 +20,22 @@ void accumulate_smoke_depth(const SmokeParticles& smoke, const df_render_params&
     q.alpha_by_age = 0;
     q.max_radius_px = std::max(kSmokeMaxRadiusPx, params.max_radius_px);
     const double half_focal = 0.5 * static_cast<double>(params.camera.focal_px);
-    for (std::size_t i = 0; i < smoke.count(); ++i) {
+    // With motion blur each puff streaks along its velocity, as the fire does.
+    const std::size_t n = smoke.count();
+    const bool moving = smoke.vx.size() >= n && smoke.vy.size() >= n && smoke.vz.size() >= n;
+    for (std::size_t i = 0; i < n; ++i) {
         const float tau = smoke.density[i];
         if (!(tau > 0.0f)) continue;
         q.radius_scale_px = static_cast<float>(std::min(half_focal * smoke.size[i], 1.0e30));
         df_splat_particle s;
-        if (!df_splat_prepare(smoke.x[i], smoke.y[i], smoke.z[i], q.ambient_temperature, 0.0f, &q, &s)) continue;
+        if (!df_splat_prepare_moving(smoke.x[i], smoke.y[i], smoke.z[i], q.ambient_temperature, 0.0f,
+                                     moving ? smoke.vx[i] : 0.0f, moving ? smoke.vy[i] : 0.0f,
+                                     moving ? smoke.vz[i] : 0.0f, &q, &s))
+            continue;
         const float peak = tau * (s.peak[3] * DF_SPLAT_INV_SCALE);
         for (df_i32 y = s.y0; y <= s.y1; ++y) {
             float* row = depth.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(width);
-            for (df_i32 x = s.x0; x <= s.x1; ++x) row[x] += peak * df_splat_falloff(x, y, &s);
+            for (df_i32 x = s.x0; x <= s.x1; ++x) row[x] += peak * df_splat_any_falloff(x, y, &s);
         }
     }
 }

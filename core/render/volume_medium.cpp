@@ -1,6 +1,7 @@
 #include "core/render/volume_medium.h"
 
 #include "core/model/scene.h"
+#include "core/render/camera.h"
 
 #include <algorithm>
 #include <cmath>
@@ -20,6 +21,20 @@ constexpr float kCutoffOpticalDepth = 12.0f;
 // voxels each side (a particle far larger than a voxel calls for a larger
 // volume.voxel_size).
 constexpr int kMaxSpreadTaps = 8;
+
+// Motion blur moves a voxel's light at most this many voxels from where it is
+// at the frame's instant (the fire window's margin), in at most this many
+// samples; a puff is laid down in at most kMaxSootTaps balls.
+constexpr int kMaxBlurVoxels = 32;
+constexpr int kMaxBlurTaps = 64;
+constexpr int kMaxSootTaps = 32;
+
+// The finite speed of a velocity, 0 for a non-finite one.
+double finite_speed(double vx, double vy, double vz)
+{
+    const double speed = std::sqrt(vx * vx + vy * vy + vz * vz);
+    return std::isfinite(speed) ? speed : 0.0;
+}
 
 void set_lattice(df_march_lattice& l, const float origin[3], double size, int nx, int ny, int nz)
 {
@@ -58,10 +73,20 @@ void begin_medium(const Scene& scene, double time, const VolumeGrid& grid, const
     // The fire lattice is the grid's window of voxels with fire: the grid
     // also spans the smoke, which the renderer draws from the puffs.
     int lo_voxel[3] = {grid.nx, grid.ny, grid.nz}, hi_voxel[3] = {-1, -1, -1};
+    const Shutter shutter = shutter_of(scene);
+    medium.shutter_open = shutter.open;
+    medium.shutter_close = shutter.close;
+    const bool moving = shutter.is_open() && grid.vel_x.size() == grid.voxels() &&
+                        grid.vel_y.size() == grid.voxels() && grid.vel_z.size() == grid.voxels();
+    // The farthest the shutter takes anything from its place at the frame's instant, per m/s.
+    const double reach_time = std::max(std::abs(double(shutter.open)), std::abs(double(shutter.close)));
+    double top_speed = 0.0;
     for (int k = 0; k < grid.nz; ++k)
         for (int j = 0; j < grid.ny; ++j)
             for (int i = 0; i < grid.nx; ++i) {
-                if (!(grid.density[grid.index(i, j, k)] > 0.0f)) continue;
+                const std::size_t g = grid.index(i, j, k);
+                if (!(grid.density[g] > 0.0f)) continue;
+                if (moving) top_speed = std::max(top_speed, finite_speed(grid.vel_x[g], grid.vel_y[g], grid.vel_z[g]));
                 const int v[3] = {i, j, k};
                 for (int a = 0; a < 3; ++a) {
                     lo_voxel[a] = std::min(lo_voxel[a], v[a]);
@@ -71,10 +96,15 @@ void begin_medium(const Scene& scene, double time, const VolumeGrid& grid, const
     const bool has_fire = hi_voxel[0] >= 0;
     // Widened by the particles' reach (spread_fire).
     medium.spread = has_fire ? spread_taps(scene, time, h) : 0;
-    for (int a = 0; a < 3; ++a) medium.window[a] = has_fire ? lo_voxel[a] - medium.spread : 0;
+    // And by how far the shutter takes it (blur_fire).
+    medium.blur = has_fire && moving && top_speed > 0.0 && h > 0.0
+                      ? int(std::min(std::ceil(top_speed * reach_time / h), double(kMaxBlurVoxels - 1))) + 1
+                      : 0;
+    const int margin = medium.spread + medium.blur;
+    for (int a = 0; a < 3; ++a) medium.window[a] = has_fire ? lo_voxel[a] - margin : 0;
     float fire_origin[3];
     for (int a = 0; a < 3; ++a) fire_origin[a] = static_cast<float>((double(grid.lattice[a]) + medium.window[a]) * h);
-    const int widen = 2 * medium.spread + 1;
+    const int widen = 2 * margin + 1;
     set_lattice(p.fire, fire_origin, h, has_fire ? hi_voxel[0] - lo_voxel[0] + widen : 0,
                 has_fire ? hi_voxel[1] - lo_voxel[1] + widen : 0, has_fire ? hi_voxel[2] - lo_voxel[2] + widen : 0);
 
@@ -93,7 +123,10 @@ void begin_medium(const Scene& scene, double time, const VolumeGrid& grid, const
         const std::size_t n = std::min({smoke.x.size(), smoke.y.size(), smoke.z.size(), smoke.size.size()});
         for (std::size_t q = 0; q < n; ++q) {
             const double c[3] = {smoke.x[q], smoke.y[q], smoke.z[q]};
-            const double reach = std::max(0.5 * double(smoke.size[q]), s);
+            const double travel = shutter.is_open() && q < smoke.vx.size() && q < smoke.vy.size() && q < smoke.vz.size()
+                                      ? finite_speed(smoke.vx[q], smoke.vy[q], smoke.vz[q]) * reach_time
+                                      : 0.0;
+            const double reach = std::max(0.5 * double(smoke.size[q]), s) + travel;
             if (!std::isfinite(c[0] + c[1] + c[2]) || !std::isfinite(reach)) continue;
             for (int a = 0; a < 3; ++a) {
                 lo[a] = std::min(lo[a], c[a] - reach);
@@ -152,6 +185,9 @@ void shade_medium(const Scene& scene, double time, const VolumeGrid& grid, const
     const bool darkened_ramp = render.color_mode == DF_COLOR_RAMP && render.darkening;
     const df_march_lattice& l = medium.params.fire;
     const std::size_t row = std::size_t(l.nx), layer = row * std::size_t(l.ny);
+    const bool motion = medium.params.passes && grid.vel_x.size() == grid.voxels() &&
+                        grid.vel_y.size() == grid.voxels() && grid.vel_z.size() == grid.voxels();
+    const float frame_time = static_cast<float>(1.0 / scene.fps);
     for (std::size_t m = first; m < last; ++m) {
         float* out = medium.fire.data() + m * DF_MARCH_CHANNELS;
         const int i = int(m % row) + medium.window[0], j = int(m % layer / row) + medium.window[1],
@@ -172,7 +208,87 @@ void shade_medium(const Scene& scene, double time, const VolumeGrid& grid, const
         out[DF_MC_LIGHT + 2] = b * strength;
         out[DF_MC_COVERAGE] = coverage;
         out[DF_MC_TEMPERATURE] = grid.temperature[v] * coverage;
+        // The splatter's motion pass for a particle at the voxel's centre.
+        float mx = 0.0f, my = 0.0f;
+        if (motion && density > 0.0f) {
+            const float c[3] = {grid.origin[0] + (float(i) + 0.5f) * float(h), grid.origin[1] + (float(j) + 0.5f) * float(h),
+                                grid.origin[2] + (float(k) + 0.5f) * float(h)};
+            float x0 = 0.0f, y0 = 0.0f, z0 = 0.0f, x1 = 0.0f, y1 = 0.0f, z1 = 0.0f;
+            if (df_splat_project(c[0], c[1], c[2], &render, &x0, &y0, &z0) &&
+                df_splat_project(c[0] + grid.vel_x[v] * frame_time, c[1] + grid.vel_y[v] * frame_time,
+                                 c[2] + grid.vel_z[v] * frame_time, &render, &x1, &y1, &z1)) {
+                mx = x1 - x0;
+                my = y0 - y1;
+            }
+        }
+        out[DF_MC_MOTION + 0] = mx * coverage;
+        out[DF_MC_MOTION + 1] = my * coverage;
     }
+}
+
+void blur_fire(const VolumeGrid& grid, VolumeMedium& medium)
+{
+    if (medium.blur == 0 || !(medium.shutter_close > medium.shutter_open)) return;
+    const df_march_lattice& l = medium.params.fire;
+    const double h = l.size;
+    const double t0 = medium.shutter_open, t1 = medium.shutter_close;
+    const double reach_time = std::max(std::abs(t0), std::abs(t1));
+    const double cap = double(medium.blur - 1);  // voxels: the window's margin for motion
+    thread_local std::vector<float> moved;
+    moved.assign(medium.fire.size(), 0.0f);
+    const int count[3] = {l.nx, l.ny, l.nz};
+    for (int k = 0; k < l.nz; ++k)
+        for (int j = 0; j < l.ny; ++j)
+            for (int i = 0; i < l.nx; ++i) {
+                const std::size_t m = voxel_index(l, i, j, k);
+                const float* v = medium.fire.data() + m * DF_MARCH_CHANNELS;
+                bool empty = true;
+                for (int c = 0; c < DF_MARCH_CHANNELS; ++c) empty = empty && v[c] == 0.0f;
+                if (empty) continue;
+                // The grid's velocity here, in voxels per second (0 outside the grid).
+                const int g[3] = {i + medium.window[0], j + medium.window[1], k + medium.window[2]};
+                double d[3] = {0.0, 0.0, 0.0};
+                if (g[0] >= 0 && g[1] >= 0 && g[2] >= 0 && g[0] < grid.nx && g[1] < grid.ny && g[2] < grid.nz) {
+                    const std::size_t gv = grid.index(g[0], g[1], g[2]);
+                    const double speed = finite_speed(grid.vel_x[gv], grid.vel_y[gv], grid.vel_z[gv]);
+                    if (speed > 0.0) {
+                        // Slowed where it would leave the margin.
+                        const double scale = std::min(1.0, cap / (speed * reach_time / h)) / h;
+                        d[0] = grid.vel_x[gv] * scale;
+                        d[1] = grid.vel_y[gv] * scale;
+                        d[2] = grid.vel_z[gv] * scale;
+                    }
+                }
+                const double path = std::sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]) * (t1 - t0);
+                const int taps = std::clamp(int(std::ceil(path)) + 1, 1, kMaxBlurTaps);
+                const double share = 1.0 / taps;
+                for (int q = 0; q < taps; ++q) {
+                    const double t = t0 + (q + 0.5) * share * (t1 - t0);
+                    const double u[3] = {i + d[0] * t, j + d[1] * t, k + d[2] * t};
+                    int base[3];
+                    double f[3];
+                    for (int a = 0; a < 3; ++a) {
+                        base[a] = int(std::floor(u[a]));
+                        f[a] = u[a] - base[a];
+                    }
+                    for (int corner = 0; corner < 8; ++corner) {
+                        int c3[3];
+                        double w = share;
+                        for (int a = 0; a < 3; ++a) {
+                            const int up = (corner >> a) & 1;
+                            c3[a] = base[a] + up;
+                            w *= up ? f[a] : 1.0 - f[a];
+                        }
+                        if (w == 0.0 || c3[0] < 0 || c3[1] < 0 || c3[2] < 0 || c3[0] >= count[0] ||
+                            c3[1] >= count[1] || c3[2] >= count[2])
+                            continue;
+                        float* out = moved.data() + voxel_index(l, c3[0], c3[1], c3[2]) * DF_MARCH_CHANNELS;
+                        const float wf = static_cast<float>(w);
+                        for (int c = 0; c < DF_MARCH_CHANNELS; ++c) out[c] += wf * v[c];
+                    }
+                }
+            }
+    medium.fire.swap(moved);
 }
 
 std::size_t fire_lines(const VolumeMedium& medium, int axis)
@@ -201,17 +317,19 @@ void spread_fire(VolumeMedium& medium, int axis, std::size_t first, std::size_t 
     const std::size_t stride[3] = {1, n[0], n[0] * n[1]};
     const int a1 = axis == 0 ? 1 : 0, a2 = axis == 2 ? 1 : 2;  // the other two axes, a1 fastest
     const std::size_t length = n[axis];
+    // The motion channels hold zeros without passes: nothing to spread.
+    const int channels = medium.params.passes ? DF_MARCH_CHANNELS : DF_MC_MOTION;
     thread_local std::vector<float> line;
     line.resize(length * DF_MARCH_CHANNELS);
     for (std::size_t q = first; q < last; ++q) {
         const std::size_t start = (q % n[a1]) * stride[a1] + (q / n[a1]) * stride[a2];
         for (std::size_t x = 0; x < length; ++x) {
             const float* v = medium.fire.data() + (start + x * stride[axis]) * DF_MARCH_CHANNELS;
-            std::copy(v, v + DF_MARCH_CHANNELS, line.data() + x * DF_MARCH_CHANNELS);
+            std::copy(v, v + channels, line.data() + x * DF_MARCH_CHANNELS);
         }
         for (std::size_t x = 0; x < length; ++x) {
             float* out = medium.fire.data() + (start + x * stride[axis]) * DF_MARCH_CHANNELS;
-            for (int c = 0; c < DF_MARCH_CHANNELS; ++c) {
+            for (int c = 0; c < channels; ++c) {
                 double sum = 0.0;
                 for (int k = -taps; k <= taps; ++k) {
                     const std::ptrdiff_t y = std::ptrdiff_t(x) + k;
@@ -231,30 +349,48 @@ void add_soot(const Scene& scene, double time, const SmokeParticles& smoke, Volu
     const double absorption = scene.render.volume.soot_absorption.at(time);
     const std::size_t n = std::min({smoke.x.size(), smoke.y.size(), smoke.z.size(), smoke.size.size(), smoke.density.size()});
     const int count[3] = {l.nx, l.ny, l.nz};
+    const double t0 = medium.shutter_open, t1 = medium.shutter_close;
+    const bool shutter_open = t1 > t0;
     for (std::size_t q = 0; q < n; ++q) {
-        const double centre[3] = {smoke.x[q], smoke.y[q], smoke.z[q]};
+        const double at[3] = {smoke.x[q], smoke.y[q], smoke.z[q]};
         const double radius = 0.5 * double(smoke.size[q]), density = smoke.density[q];
-        if (!std::isfinite(centre[0] + centre[1] + centre[2]) || !(radius > 0.0) || !std::isfinite(radius) ||
+        if (!std::isfinite(at[0] + at[1] + at[2]) || !(radius > 0.0) || !std::isfinite(radius) ||
             !(density > 0.0) || !std::isfinite(density))
             continue;
         // A puff smaller than a soot voxel is drawn a voxel wide with the same total soot.
         const double reach = std::max(radius, s);
         // (1 - z^2/R^2)^2 integrates to 16 R / 15 along a diameter.
-        const double peak = absorption * density * 15.0 / 16.0 * radius * radius / (reach * reach * reach);
-        int lo[3], hi[3];
-        for (int a = 0; a < 3; ++a) {
-            const double u0 = (centre[a] - reach - l.origin[a]) / s - 0.5, u1 = (centre[a] + reach - l.origin[a]) / s - 0.5;
-            lo[a] = int(std::max(std::ceil(std::max(u0, -1.0)), 0.0));
-            hi[a] = int(std::min(std::floor(std::min(u1, double(count[a]))), double(count[a] - 1)));
+        double peak = absorption * density * 15.0 / 16.0 * radius * radius / (reach * reach * reach);
+        // With the shutter open, balls at most half a reach apart along its path share its soot.
+        double velocity[3] = {0.0, 0.0, 0.0};
+        int taps = 1;
+        if (shutter_open && q < smoke.vx.size() && q < smoke.vy.size() && q < smoke.vz.size() &&
+            finite_speed(smoke.vx[q], smoke.vy[q], smoke.vz[q]) > 0.0) {
+            velocity[0] = smoke.vx[q];
+            velocity[1] = smoke.vy[q];
+            velocity[2] = smoke.vz[q];
+            const double path = finite_speed(velocity[0], velocity[1], velocity[2]) * (t1 - t0);
+            taps = std::clamp(int(std::ceil(2.0 * path / reach)) + 1, 1, kMaxSootTaps);
+            peak /= taps;
         }
-        for (int k = lo[2]; k <= hi[2]; ++k) {
-            const double dz = l.origin[2] + (k + 0.5) * s - centre[2];
-            for (int j = lo[1]; j <= hi[1]; ++j) {
-                const double dy = l.origin[1] + (j + 0.5) * s - centre[1];
-                for (int i = lo[0]; i <= hi[0]; ++i) {
-                    const double dx = l.origin[0] + (i + 0.5) * s - centre[0];
-                    const double f = 1.0 - (dx * dx + dy * dy + dz * dz) / (reach * reach);
-                    if (f > 0.0) medium.soot[voxel_index(l, i, j, k)] += static_cast<float>(peak * f * f);
+        for (int tap = 0; tap < taps; ++tap) {
+            const double t = shutter_open ? t0 + (tap + 0.5) / taps * (t1 - t0) : 0.0;
+            const double centre[3] = {at[0] + velocity[0] * t, at[1] + velocity[1] * t, at[2] + velocity[2] * t};
+            int lo[3], hi[3];
+            for (int a = 0; a < 3; ++a) {
+                const double u0 = (centre[a] - reach - l.origin[a]) / s - 0.5, u1 = (centre[a] + reach - l.origin[a]) / s - 0.5;
+                lo[a] = int(std::max(std::ceil(std::max(u0, -1.0)), 0.0));
+                hi[a] = int(std::min(std::floor(std::min(u1, double(count[a]))), double(count[a] - 1)));
+            }
+            for (int k = lo[2]; k <= hi[2]; ++k) {
+                const double dz = l.origin[2] + (k + 0.5) * s - centre[2];
+                for (int j = lo[1]; j <= hi[1]; ++j) {
+                    const double dy = l.origin[1] + (j + 0.5) * s - centre[1];
+                    for (int i = lo[0]; i <= hi[0]; ++i) {
+                        const double dx = l.origin[0] + (i + 0.5) * s - centre[0];
+                        const double f = 1.0 - (dx * dx + dy * dy + dz * dz) / (reach * reach);
+                        if (f > 0.0) medium.soot[voxel_index(l, i, j, k)] += static_cast<float>(peak * f * f);
+                    }
                 }
             }
         }
@@ -303,6 +439,7 @@ void begin_march_image(const df_render_params& render, const df_march_params& ma
     image.resize(std::max(render.camera.width, 0), std::max(render.camera.height, 0));
     if (!march.passes) return;
     const std::size_t n = image.pixels();
+    image.motion.assign(2 * n, 0.0f);
     image.depth.assign(n, Image::kEmptyDepth);
     image.temperature.assign(n, 0.0f);
     image.emission.assign(3 * n, 0.0f);
@@ -318,6 +455,8 @@ void store_march_pixel(const df_march_pixel& pixel, const df_march_params& march
     image.temperature[index] = pixel.temperature;
     for (int c = 0; c < 3; ++c) image.emission[std::size_t(c) * n + index] = pixel.emission[c];
     image.smoke[index] = pixel.smoke;
+    image.motion[index] = pixel.motion[0];
+    image.motion[n + index] = pixel.motion[1];
 }
 
 }  // namespace dragonfire::core

@@ -589,6 +589,22 @@ const Table& volume_render_table()
     return table;
 }
 
+using MB = MotionBlurSettings;
+const Field kMotionBlurFields[] = {
+    flag<&MB::enabled>("enabled")
+        .about("", "", "streak the fire and smoke along their velocity while the shutter is open, in both renderers"),
+    number<&MB::shutter_open>("shutter_open", closed(-1.0, 1.0, "frames"))
+        .about("", "frames", "when the shutter opens, from the frame's instant (−0.25 with 0.25: a 180° shutter)"),
+    number<&MB::shutter_close>("shutter_close", closed(-1.0, 1.0, "frames"))
+        .about("", "frames", "when it closes; not before `shutter_open`"),
+};
+
+const Table& motion_blur_table()
+{
+    static const Table table("render.motion_blur", kMotionBlurFields, &prototype<MotionBlurSettings>);
+    return table;
+}
+
 using R = RenderSettings;
 constexpr std::string_view kColorModes[] = {"ramp", "blackbody"};
 constexpr std::string_view kRenderModes[] = {"splat", "volume"};
@@ -629,10 +645,11 @@ const Field* render_fields()
                    "`splat`: the fire particles as soft discs (thesis 4.8); `volume`: emission-absorption ray "
                    "marching of the frame's `volume` grid (docs/rendering.md \"Volume rendering\")"),
         object<&R::volume>("volume", volume_render_table()).about("", "", "see `render.volume`"),
+        object<&R::motion_blur>("motion_blur", motion_blur_table()).about("", "", "see `render.motion_blur`"),
     };
     return fields;
 }
-constexpr std::size_t kRenderFieldCount = 16;
+constexpr std::size_t kRenderFieldCount = 17;
 
 const Table& table_of(std::string_view name);
 
@@ -732,7 +749,7 @@ std::vector<const Table*> all_tables()
             &table_of("fire"),     &noise_table(),        &flow_noise_table(),    &turbulence_table(),
             &smoke_table(),
             &table_of("emitters[i]"), &table_of("wind[i]"), &table_of("render"), &camera_table(),
-            &volume_render_table(), &volume_table()};
+            &volume_render_table(), &motion_blur_table(), &volume_table()};
 }
 
 void read_object(Checker& c, const Json& v, const std::string& path, const Table& table, void* object)

@@ -120,6 +120,12 @@ void check_relations(Checker& c, const Scene& s)
     require(c, turbulence.scale_min, "noise.turbulence.scale_min", turbulence.scale_max, "noise.turbulence.scale_max",
             [](float a, float b) { return a <= b; }, "above", "scale_min <= scale_max");
     check_camera(c, s.render.camera);
+    const MotionBlurSettings& blur = s.render.motion_blur;
+    if (c.clean("render.motion_blur") && !(blur.shutter_open <= blur.shutter_close)) {
+        c.report("render.motion_blur.shutter_open",
+                 format_float(blur.shutter_open) + " is above render.motion_blur.shutter_close (" +
+                     format_float(blur.shutter_close) + ") (expected shutter_open <= shutter_close)");
+    }
 }
 
 }  // namespace

@@ -13,6 +13,7 @@ void render_volume(const Scene& scene, double time, const VolumeGrid& grid, cons
     backend.for_each_block(medium.fire_voxels(), [&](std::size_t first, std::size_t last) {
         shade_medium(scene, time, grid, params, medium, first, last);
     });
+    blur_fire(grid, medium);
     for (int axis = 0; axis < 3; ++axis) {
         backend.for_each_block(fire_lines(medium, axis), [&](std::size_t first, std::size_t last) {
             spread_fire(medium, axis, first, last);
