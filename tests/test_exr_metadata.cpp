@@ -4,6 +4,7 @@
 #include "core/io/exr_metadata.h"
 #include "core/render/camera.h"
 #include "core/scene/scene_parse.h"
+#include "kernels/df_splat.h"
 
 #include "tests/run_program.h"
 #include "tests/temp_dir.h"
@@ -64,6 +65,25 @@ TEST(ExrMetadata, CameraMatricesFollowOpenExrsConvention)
     EXPECT_EQ(m.fps_numerator, 24);
     EXPECT_EQ(m.fps_denominator, 1);
     EXPECT_EQ(m.frame, 3);
+}
+
+TEST(ExrMetadata, WorldToNdcPutsAPointWhereTheRendererDrawsIt)
+{
+    Scene scene = looking_down_z();
+    scene.render.camera.position = AnimatedVec3(glm::vec3(0.7f, 1.1f, 2.5f));
+    scene.render.camera.look_at = AnimatedVec3(glm::vec3(0.1f, 0.4f, -0.3f));
+    const df_render_params p = make_render_params(scene, 0.0);
+    const ExrMetadata m = exr_metadata(scene, p.camera, 1);
+    for (const auto& w : {std::array<float, 3>{0.1f, 0.4f, -0.3f}, std::array<float, 3>{0.5f, 0.2f, 0.0f},
+                          std::array<float, 3>{-0.4f, 0.9f, -1.0f}}) {
+        float sx = 0.0f, sy = 0.0f, depth = 0.0f;
+        ASSERT_TRUE(df_splat_project(w[0], w[1], w[2], &p, &sx, &sy, &depth));
+        const auto ndc = apply(m.world_to_ndc, w[0], w[1], w[2]);
+        // RenderMan's NDC: 0 to 1 across the image, x right, y down; w the depth.
+        EXPECT_NEAR(ndc[0] / ndc[3], sx / float(p.camera.width), 1e-4f);
+        EXPECT_NEAR(ndc[1] / ndc[3], sy / float(p.camera.height), 1e-4f);
+        EXPECT_NEAR(ndc[3], depth, 1e-4f);
+    }
 }
 
 TEST(ExrMetadata, RatesAndHashes)

@@ -302,7 +302,7 @@ TEST(ExrPasses, IdenticalRunsGiveIdenticalBytesAndTheHeaderNukeReads)
     const std::string a = bytes_of(dir.path() / "a.exr");
     EXPECT_EQ(a, bytes_of(dir.path() / "b.exr"));
     // OpenEXR's standard attribute names, as Nuke shows them under exr/.
-    for (const char* name : {"worldToCamera", "worldToScreen", "framesPerSecond", "chromaticities",
+    for (const char* name : {"worldToCamera", "worldToScreen", "worldToNDC", "framesPerSecond", "chromaticities",
                              "dragonfire:frame", "dragonfire:scene_hash", "dragonfire:version"})
         EXPECT_NE(a.find(std::string(name) + '\0'), std::string::npos) << name;
     EXPECT_EQ(a.find("capDate"), std::string::npos) << "no time stamp";

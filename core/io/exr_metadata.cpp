@@ -42,6 +42,7 @@ ExrMetadata exr_metadata(const Scene& scene, const df_camera& camera, int frame)
     // image width as [-0.5, 0.5], the screen window of the header's default
     // screenWindowWidth 1 about centre 0.
     const float s = camera.width > 0 ? camera.focal_px / float(camera.width) : 1.0f;
+    const float t = camera.height > 0 ? camera.focal_px / float(camera.height) : 1.0f;
     const std::array<float, 16>& c = m.world_to_camera;
     for (int row = 0; row < 4; ++row) {
         const float x = c[row * 4 + 0], y = c[row * 4 + 1], z = c[row * 4 + 2];
@@ -49,6 +50,11 @@ ExrMetadata exr_metadata(const Scene& scene, const df_camera& camera, int frame)
         m.world_to_screen[row * 4 + 1] = s * y;
         m.world_to_screen[row * 4 + 2] = z;
         m.world_to_screen[row * 4 + 3] = -z;
+        // NDC: x / w = screen x + 1/2, y / w = 1/2 - (focal / height) y / -z.
+        m.world_to_ndc[row * 4 + 0] = s * x - 0.5f * z;
+        m.world_to_ndc[row * 4 + 1] = -t * y - 0.5f * z;
+        m.world_to_ndc[row * 4 + 2] = z;
+        m.world_to_ndc[row * 4 + 3] = -z;
     }
     fps_rational(scene.fps, m.fps_numerator, m.fps_denominator);
     m.frame = frame;

@@ -1,6 +1,6 @@
 // What a compositor reads from a frame's EXR header besides the pixels (issue
 // 9 item 6): the camera as OpenEXR's standard worldToCamera and worldToScreen
-// matrices, the frame rate, the frame number and where the frame came from.
+// matrices and RenderMan's worldToNDC, the frame rate, the frame number and where the frame came from.
 // Pure data of the scene and the frame, so identical runs write identical
 // headers.
 #pragma once
@@ -21,6 +21,10 @@ struct ExrMetadata {
     // width spans [-0.5, 0.5] (the header's screenWindowWidth 1).
     std::array<float, 16> world_to_camera{};
     std::array<float, 16> world_to_screen{};
+    // RenderMan's worldToNDC, which Nuke's and Houdini's camera-from-EXR
+    // tools read: after the divide by w, x runs 0 to 1 left to right across
+    // the image and y 0 to 1 top to bottom.
+    std::array<float, 16> world_to_ndc{};
     int fps_numerator = 24;
     int fps_denominator = 1;
     int frame = 1;                  // 1-based, as in the file name

@@ -223,11 +223,13 @@ void write_png(const Image& image, AtomicFile& file, const std::optional<glm::ve
 }
 
 // OpenImageIO's names for OpenEXR's standard attributes (worldToCamera,
-// worldToScreen, framesPerSecond), then dragonfire's own.
+// worldToScreen, framesPerSecond), RenderMan's worldToNDC, then dragonfire's
+// own.
 void add_exr_metadata(std::vector<ImageAttribute>& attributes, const ExrMetadata& m)
 {
     for (const auto& [name, matrix] : {std::pair{"worldtocamera", &m.world_to_camera},
-                                       std::pair{"worldtoscreen", &m.world_to_screen}}) {
+                                       std::pair{"worldtoscreen", &m.world_to_screen},
+                                       std::pair{"worldToNDC", &m.world_to_ndc}}) {
         ImageAttribute a;
         a.name = name;
         a.kind = ImageAttribute::Kind::matrix;
