@@ -389,21 +389,27 @@ TEST(VolumeOpenMP, EveryThreadCountGivesTheSameBits)
     FireParticles fire;
     SmokeParticles smoke;
     random_particles(50000, 5000, fire, smoke, 3);
-    const df_volume_params p = volume_params(0.005f, kT0, kTi, fire, smoke);
-    VolumeGrid want;
-    rasterize_serial(fire, smoke, p, want);
-    for (int threads : {1, 2, 3, 7, max_threads()}) {
-        BackendOptions options;
-        options.threads = threads;
-        const std::unique_ptr<Backend> omp = make_backend("openmp", options);
-        VolumeGrid got;
-        omp->rasterize(fire, smoke, p, got);
-        ASSERT_EQ(got.voxels(), want.voxels());
-        EXPECT_EQ(std::memcmp(got.density.data(), want.density.data(), want.voxels() * sizeof(float)), 0) << threads;
-        EXPECT_EQ(std::memcmp(got.temperature.data(), want.temperature.data(), want.voxels() * sizeof(float)), 0)
-            << threads;
-        EXPECT_EQ(std::memcmp(got.vel_y.data(), want.vel_y.data(), want.voxels() * sizeof(float)), 0) << threads;
-        EXPECT_EQ(std::memcmp(got.soot.data(), want.soot.data(), want.voxels() * sizeof(float)), 0) << threads;
+    // A fine grid (OpenMP cuts it into slabs) and a coarse one with over 8
+    // particles a voxel (each thread fills its own copy of the sums).
+    for (const float voxel_size : {0.005f, 0.05f}) {
+        SCOPED_TRACE(std::to_string(voxel_size) + " m voxels");
+        const df_volume_params p = volume_params(voxel_size, kT0, kTi, fire, smoke);
+        const std::size_t voxels = std::size_t(p.nx) * std::size_t(p.ny) * std::size_t(p.nz);
+        if (voxel_size > 0.01f) EXPECT_LE(voxels * 8, fire.size() + smoke.count()) << "the coarse grid should be dense";
+        VolumeGrid want;
+        rasterize_serial(fire, smoke, p, want);
+        for (int threads : {1, 2, 3, 7, max_threads()}) {
+            BackendOptions options;
+            options.threads = threads;
+            const std::unique_ptr<Backend> omp = make_backend("openmp", options);
+            VolumeGrid got;
+            omp->rasterize(fire, smoke, p, got);
+            ASSERT_EQ(got.voxels(), want.voxels());
+            for (const std::vector<float> VolumeGrid::*c : {&VolumeGrid::density, &VolumeGrid::temperature,
+                                                            &VolumeGrid::flame, &VolumeGrid::vel_x, &VolumeGrid::vel_y,
+                                                            &VolumeGrid::vel_z, &VolumeGrid::soot})
+                EXPECT_EQ(std::memcmp((got.*c).data(), (want.*c).data(), want.voxels() * sizeof(float)), 0) << threads;
+        }
     }
 }
 

@@ -577,6 +577,11 @@ public:
                                         fire.vx.size(), fire.vy.size(), fire.vz.size()});
         const std::size_t m = std::min({smoke.x.size(), smoke.y.size(), smoke.z.size(), smoke.density.size()});
         if (voxels == 0) return;
+        if (threads_ > 1 && n + m >= kParallelVolume && voxels * kParticlesPerPrivateVoxel <= n + m &&
+            voxels * DF_VOLUME_SUMS * sizeof(df_i64) * std::size_t(threads_) <= kSplatAccumulatorBudget) {
+            rasterize_into_copies(fire, smoke, n, m, P, grid);
+            return;
+        }
         const int axis = P.ny >= P.nz ? 1 : 2;
         const df_i32 layers = axis == 1 ? P.ny : P.nz;
         const int team = n + m < kParallelVolume ? 1 : std::clamp(threads_, 1, layers);
@@ -616,6 +621,58 @@ public:
 private:
     // Slabs per thread: more than one, so a thread the OS deschedules holds up one slab, not a share.
     static constexpr int kSlabsPerThread = 2;
+    // A grid with at most one voxel per this many particles is small beside
+    // them: each thread then adds its share of the particles into its own
+    // copy of the sums, and the copies are added up (rasterize_into_copies).
+    // Slabs would have every thread read every particle.
+    static constexpr std::size_t kParticlesPerPrivateVoxel = 8;
+
+    // Dense grids: thread t deposits particles [t n / T, (t + 1) n / T) (and
+    // the same share of the smoke) into copy t of the sums; then each block
+    // of voxels sums its copies and is finished. Integer sums: the same bits
+    // as the serial reference for any split.
+    void rasterize_into_copies(const FireParticles& fire, const SmokeParticles& smoke, std::size_t n, std::size_t m,
+                               const df_volume_params& P, VolumeGrid& grid)
+    {
+        const std::size_t voxels = grid.voxels();
+        const int team = threads_;
+        const std::size_t length = voxels * DF_VOLUME_SUMS;
+        grow(volume_sums_, length * std::size_t(team));
+        df_i64* copies = volume_sums_.data();
+        const df_i32 layers = P.nz - 1;
+        const std::ptrdiff_t blocks = static_cast<std::ptrdiff_t>((voxels + kMergeChunk - 1) / kMergeChunk);
+#pragma omp parallel num_threads(team)
+        {
+            const std::size_t t = std::size_t(omp_get_thread_num()), nt = std::size_t(omp_get_num_threads());
+            df_i64* mine = copies + t * length;
+            std::fill(mine, mine + length, df_i64(0));
+            for (std::size_t i = n * t / nt, end = n * (t + 1) / nt; i < end; ++i) {
+                df_volume_particle s;
+                if (df_volume_prepare_fire(fire.x[i], fire.y[i], fire.z[i], fire.temperature[i], fire.vx[i],
+                                           fire.vy[i], fire.vz[i], &P, &s))
+                    volume_deposit_fire(s, P, mine, 0, layers);
+            }
+            for (std::size_t i = m * t / nt, end = m * (t + 1) / nt; i < end; ++i) {
+                df_volume_particle s;
+                if (df_volume_prepare_soot(smoke.x[i], smoke.y[i], smoke.z[i], smoke.density[i], &P, &s))
+                    volume_deposit_soot(s, P, mine, 0, layers);
+            }
+#pragma omp barrier
+#pragma omp for schedule(static)
+            for (std::ptrdiff_t b = 0; b < blocks; ++b) {
+                const std::size_t v0 = std::size_t(b) * kMergeChunk, v1 = std::min(voxels, v0 + kMergeChunk);
+                df_i64* total = copies + v0 * DF_VOLUME_SUMS;
+                for (std::size_t c = 1; c < nt; ++c) {
+                    const df_i64* other = copies + c * length + v0 * DF_VOLUME_SUMS;
+                    // Unsigned adds: wrapping is defined and order-free, as in the deposit.
+#pragma omp simd
+                    for (std::size_t k = 0; k < (v1 - v0) * DF_VOLUME_SUMS; ++k)
+                        total[k] = df_i64(df_u64(total[k]) + df_u64(other[k]));
+                }
+                finish_volume(copies, P, grid, v0, v1);
+            }
+        }
+    }
 
     // Slab k (layers volume_first_layer_[k] .. [k + 1] - 1): zeroed, every
     // particle's corners in it added, its voxels finished.
