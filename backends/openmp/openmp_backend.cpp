@@ -335,12 +335,26 @@ __attribute__((flatten)) void splat_range(const FireParticles& p, std::size_t fi
     const float* z = p.z.data();
     const float* T = p.temperature.data();
     const float* a = p.age.data();
+    if constexpr (!kMoving) {
+        // Still discs: prepared a block at a time in a loop the compiler
+        // vectorizes across particles, then added one by one.
+        constexpr std::size_t kBlock = 64;
+        df_splat_particle prepared[kBlock];
+        df_i32 visible[kBlock];
+        for (std::size_t b = first; b < last; b += kBlock) {
+            const std::size_t count = std::min(kBlock, last - b);
+#pragma omp simd
+            for (std::size_t k = 0; k < count; ++k)
+                visible[k] = df_splat_prepare(x[b + k], y[b + k], z[b + k], T[b + k], a[b + k], &P, &prepared[k]);
+            for (std::size_t k = 0; k < count; ++k)
+                if (visible[k]) splat_accumulate(prepared[k], acc, width);
+        }
+        return;
+    }
     for (std::size_t i = first; i < last; ++i) {
         df_splat_particle sp;
-        const df_i32 visible =
-            kMoving ? df_splat_prepare_moving(x[i], y[i], z[i], T[i], a[i], p.vx[i], p.vy[i], p.vz[i], &P, &sp)
-                    : df_splat_prepare(x[i], y[i], z[i], T[i], a[i], &P, &sp);
-        if (visible) splat_accumulate(sp, acc, width);
+        if (df_splat_prepare_moving(x[i], y[i], z[i], T[i], a[i], p.vx[i], p.vy[i], p.vz[i], &P, &sp))
+            splat_accumulate(sp, acc, width);
     }
 }
 
