@@ -236,6 +236,8 @@ void blur_fire(const VolumeGrid& grid, VolumeMedium& medium)
     const double cap = double(medium.blur - 1);  // voxels: the window's margin for motion
     thread_local std::vector<float> moved;
     moved.assign(medium.fire.size(), 0.0f);
+    // The motion channels hold zeros without passes: nothing to move.
+    const int channels = medium.params.passes ? DF_MARCH_CHANNELS : DF_MC_MOTION;
     const int count[3] = {l.nx, l.ny, l.nz};
     for (int k = 0; k < l.nz; ++k)
         for (int j = 0; j < l.ny; ++j)
@@ -243,7 +245,7 @@ void blur_fire(const VolumeGrid& grid, VolumeMedium& medium)
                 const std::size_t m = voxel_index(l, i, j, k);
                 const float* v = medium.fire.data() + m * DF_MARCH_CHANNELS;
                 bool empty = true;
-                for (int c = 0; c < DF_MARCH_CHANNELS; ++c) empty = empty && v[c] == 0.0f;
+                for (int c = 0; c < channels; ++c) empty = empty && v[c] == 0.0f;
                 if (empty) continue;
                 // The grid's velocity here, in voxels per second (0 outside the grid).
                 const int g[3] = {i + medium.window[0], j + medium.window[1], k + medium.window[2]};
@@ -284,7 +286,7 @@ void blur_fire(const VolumeGrid& grid, VolumeMedium& medium)
                             continue;
                         float* out = moved.data() + voxel_index(l, c3[0], c3[1], c3[2]) * DF_MARCH_CHANNELS;
                         const float wf = static_cast<float>(w);
-                        for (int c = 0; c < DF_MARCH_CHANNELS; ++c) out[c] += wf * v[c];
+                        for (int c = 0; c < channels; ++c) out[c] += wf * v[c];
                     }
                 }
             }
