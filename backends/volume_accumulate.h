@@ -11,6 +11,13 @@
 
 namespace dragonfire::core {
 
+// For the functions the deposit is inlined into: with AVX2 and wider, GCC's
+// SLP vectorizer packs the deposit's scalar 64-bit products into vectors one
+// lane at a time, which made the campfire-sized rasterization 17 % slower
+// than scalar code (bench volume/serial/1.5M, -march=native: 62.5 against
+// 53.4 ms); the loop vectorizer stays on.
+#define DF_SCALAR_DEPOSIT __attribute__((optimize("no-tree-slp-vectorize")))
+
 // first..last: the sums the particle feeds (DF_VS_WEIGHT..DF_VS_VZ for fire,
 // DF_VS_SOOT alone for smoke).
 template <int first, int last, int axis>

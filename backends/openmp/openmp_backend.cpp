@@ -645,6 +645,26 @@ private:
     // the same share of the smoke) into copy t of the sums; then each block
     // of voxels sums its copies and is finished. Integer sums: the same bits
     // as the serial reference for any split.
+    // Fire particles [f0, f1) and smoke [s0, s1) into one copy of the sums.
+    // Its own function, not the parallel region's body: the region is
+    // outlined without the attribute.
+    static DF_SCALAR_DEPOSIT void deposit_share(const FireParticles& fire, const SmokeParticles& smoke, std::size_t f0,
+                                                std::size_t f1, std::size_t s0, std::size_t s1,
+                                                const df_volume_params& P, df_i32 layers, df_i64* sums)
+    {
+        for (std::size_t i = f0; i < f1; ++i) {
+            df_volume_particle s;
+            if (df_volume_prepare_fire(fire.x[i], fire.y[i], fire.z[i], fire.temperature[i], fire.vx[i], fire.vy[i],
+                                       fire.vz[i], &P, &s))
+                volume_deposit_fire(s, P, sums, 0, layers);
+        }
+        for (std::size_t i = s0; i < s1; ++i) {
+            df_volume_particle s;
+            if (df_volume_prepare_soot(smoke.x[i], smoke.y[i], smoke.z[i], smoke.density[i], &P, &s))
+                volume_deposit_soot(s, P, sums, 0, layers);
+        }
+    }
+
     void rasterize_into_copies(const FireParticles& fire, const SmokeParticles& smoke, std::size_t n, std::size_t m,
                                const df_volume_params& P, VolumeGrid& grid)
     {
@@ -660,17 +680,7 @@ private:
             const std::size_t t = std::size_t(omp_get_thread_num()), nt = std::size_t(omp_get_num_threads());
             df_i64* mine = copies + t * length;
             std::fill(mine, mine + length, df_i64(0));
-            for (std::size_t i = n * t / nt, end = n * (t + 1) / nt; i < end; ++i) {
-                df_volume_particle s;
-                if (df_volume_prepare_fire(fire.x[i], fire.y[i], fire.z[i], fire.temperature[i], fire.vx[i],
-                                           fire.vy[i], fire.vz[i], &P, &s))
-                    volume_deposit_fire(s, P, mine, 0, layers);
-            }
-            for (std::size_t i = m * t / nt, end = m * (t + 1) / nt; i < end; ++i) {
-                df_volume_particle s;
-                if (df_volume_prepare_soot(smoke.x[i], smoke.y[i], smoke.z[i], smoke.density[i], &P, &s))
-                    volume_deposit_soot(s, P, mine, 0, layers);
-            }
+            deposit_share(fire, smoke, n * t / nt, n * (t + 1) / nt, m * t / nt, m * (t + 1) / nt, P, layers, mine);
 #pragma omp barrier
 #pragma omp for schedule(static)
             for (std::ptrdiff_t b = 0; b < blocks; ++b) {
@@ -691,7 +701,7 @@ private:
     // Slab k (layers volume_first_layer_[k] .. [k + 1] - 1): zeroed, every
     // particle's corners in it added, its voxels finished.
     template <int axis>
-    void fill_slab(const FireParticles& fire, const SmokeParticles& smoke, std::size_t n, std::size_t m,
+    DF_SCALAR_DEPOSIT void fill_slab(const FireParticles& fire, const SmokeParticles& smoke, std::size_t n, std::size_t m,
                    const df_volume_params& P, int k, df_i64* sums, VolumeGrid& grid) const
     {
         const df_i32 lo = volume_first_layer_[std::size_t(k)], hi = volume_first_layer_[std::size_t(k) + 1] - 1;

@@ -11,8 +11,8 @@
 
 namespace dragonfire::core {
 
-void rasterize_serial(const FireParticles& fire, const SmokeParticles& smoke, const df_volume_params& params,
-                      VolumeGrid& grid)
+DF_SCALAR_DEPOSIT void rasterize_serial(const FireParticles& fire, const SmokeParticles& smoke,
+                                        const df_volume_params& params, VolumeGrid& grid)
 {
     grid.reshape(params);
     // Kept per thread across frames so steady state does not allocate.
