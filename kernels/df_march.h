@@ -38,8 +38,10 @@
 /* Fire voxels per soot voxel edge. */
 #define DF_MARCH_SOOT_SCALE 4
 
-/* Fire voxels per brick edge, and the bits of a brick: what its samples may read. */
-#define DF_MARCH_BRICK 8
+/* Fire voxels per brick edge, and the bits of a brick: what its samples may
+ * read. Entering a brick costs a slab test; on the campfire 16 ran 6 % faster
+ * than 8 (4: 25 % slower, 32: 12 % slower). */
+#define DF_MARCH_BRICK 16
 #define DF_BRICK_EMPTY 0
 #define DF_BRICK_SMOKE 1
 #define DF_BRICK_FIRE 2

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <limits>
 #include <string>
 
@@ -82,7 +83,19 @@ void begin_medium(const Scene& scene, double time, const VolumeGrid& grid, const
     const double reach_time = std::max(std::abs(double(shutter.open)), std::abs(double(shutter.close)));
     double top_speed = 0.0;
     for (int k = 0; k < grid.nz; ++k)
-        for (int j = 0; j < grid.ny; ++j)
+        for (int j = 0; j < grid.ny; ++j) {
+            // Most rows hold no fire (the grid spans the smoke): a test of
+            // the whole row first, as one vectorizable OR over its bits
+            // (a density is never negative, so > 0 is a non-zero bit
+            // pattern other than -0).
+            const float* row = grid.density.data() + grid.index(0, j, k);
+            std::uint32_t any = 0;
+            for (int i = 0; i < grid.nx; ++i) {
+                std::uint32_t bits;
+                std::memcpy(&bits, row + i, sizeof bits);
+                any |= bits & 0x7fffffffu;
+            }
+            if (any == 0) continue;
             for (int i = 0; i < grid.nx; ++i) {
                 const std::size_t g = grid.index(i, j, k);
                 if (!(grid.density[g] > 0.0f)) continue;
@@ -93,6 +106,7 @@ void begin_medium(const Scene& scene, double time, const VolumeGrid& grid, const
                     hi_voxel[a] = std::max(hi_voxel[a], v[a]);
                 }
             }
+        }
     const bool has_fire = hi_voxel[0] >= 0;
     // Widened by the particles' reach (spread_fire).
     medium.spread = has_fire ? spread_taps(scene, time, h) : 0;
