@@ -26,6 +26,6 @@ add_custom_command(
 dragonfire_layer(backend_opencl
   SOURCES opencl_backend.cpp cl_api.cpp cl_devices.cpp ${_embedded}
   LAYERS sim
-  LIBRARIES OpenCL::OpenCL)
+  LIBRARIES OpenCL::OpenCL Threads::Threads)
 # OpenCL 1.2 API only, so the same code runs on PoCL and on GPU drivers.
 target_compile_definitions(dragonfire_backend_opencl PRIVATE CL_TARGET_OPENCL_VERSION=120)

@@ -10,9 +10,13 @@
 
 #include <algorithm>
 #include <cstring>
+#include <exception>
+#include <functional>
 #include <map>
+#include <mutex>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <tuple>
 
 namespace dragonfire::core {
@@ -135,6 +139,7 @@ public:
     void rasterize(const FireParticles& fire, const SmokeParticles& smoke, const df_volume_params& params,
                    VolumeGrid& grid) override;
     void march(const VolumeMedium& medium, const df_render_params& params, Image& image) override;
+    void for_each_block(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body) override;
     std::uint64_t take_transfer_bytes() override { return std::exchange(transfer_bytes_, 0); }
 
     std::uint64_t buffer_allocations() const override { return allocations_; }
@@ -778,6 +783,39 @@ void OpenCLBackendImpl::rasterize(const FireParticles& fire, const SmokeParticle
     volume_sums_host_.resize(voxels * DF_VOLUME_SUMS);
     download(volume_sums_, volume_sums_host_.data(), sum_bytes);
     finish_volume(volume_sums_host_.data(), params, grid, 0, voxels);
+}
+
+// Host work -------------------------------------------------------------------
+
+// The host's share of a frame (shading the volume medium, smoke advection)
+// runs on the host's cores while the device waits for it: one block per
+// core, each on its own thread. Items are independent, so the bits are the
+// serial reference's.
+void OpenCLBackendImpl::for_each_block(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body)
+{
+    constexpr std::size_t kMinItems = 256;  // below this a thread costs more than it saves
+    const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t blocks = std::clamp<std::size_t>(n / kMinItems, 1, cores);
+    if (blocks <= 1) {
+        if (n > 0) body(0, n);
+        return;
+    }
+    std::vector<std::thread> helpers;
+    helpers.reserve(blocks - 1);
+    std::exception_ptr failure;
+    std::mutex failure_lock;
+    const auto run = [&](std::size_t b) {
+        try {
+            body(n * b / blocks, n * (b + 1) / blocks);
+        } catch (...) {
+            const std::lock_guard<std::mutex> hold(failure_lock);
+            if (!failure) failure = std::current_exception();
+        }
+    };
+    for (std::size_t b = 1; b < blocks; ++b) helpers.emplace_back(run, b);
+    run(0);
+    for (std::thread& t : helpers) t.join();
+    if (failure) std::rethrow_exception(failure);
 }
 
 // Ray march -----------------------------------------------------------------
