@@ -213,11 +213,14 @@ DF_INLINE df_i32 df_splat_shade(float sx, float sy, float inv_z, float mx, float
     s->mx = streak ? mx : 0.0f;
     s->my = streak ? my : 0.0f;
     s->inv_motion2 = streak ? df_splat_rcp(motion2) : 0.0f;
-    /* Pixel i can be covered only if |i + 0.5 - sx| < r. */
-    s->x0 = df_clampi(df_splat_floor_i(lo_x - r - 0.5f) + 1, 0, c->width - 1);
-    s->x1 = df_clampi(df_splat_floor_i(hi_x + r - 0.5f), 0, c->width - 1);
-    s->y0 = df_clampi(df_splat_floor_i(lo_y - r - 0.5f) + 1, 0, c->height - 1);
-    s->y1 = df_clampi(df_splat_floor_i(hi_y + r - 0.5f), 0, c->height - 1);
+    /* Pixel i can be covered only if |i + 0.5 - sx| < r. A streak's far end
+     * may lie anywhere: the bounds are taken to +-1e6 px first (beyond any
+     * image, so the clamped pixel bounds stay as they are), which keeps the
+     * conversions to integers in range. */
+    s->x0 = df_clampi(df_splat_floor_i(df_clampf(lo_x - r - 0.5f, -1.0e6f, 1.0e6f)) + 1, 0, c->width - 1);
+    s->x1 = df_clampi(df_splat_floor_i(df_clampf(hi_x + r - 0.5f, -1.0e6f, 1.0e6f)), 0, c->width - 1);
+    s->y0 = df_clampi(df_splat_floor_i(df_clampf(lo_y - r - 0.5f, -1.0e6f, 1.0e6f)) + 1, 0, c->height - 1);
+    s->y1 = df_clampi(df_splat_floor_i(df_clampf(hi_y + r - 0.5f, -1.0e6f, 1.0e6f)), 0, c->height - 1);
     return s->x0 <= s->x1 && s->y0 <= s->y1;
 }
 
