@@ -192,17 +192,29 @@ private:
     {
         for (cl_uint i = 0; i < 5; ++i) arg(k, first + i, fire_in_[i]);
     }
-    void arg(const ClKernel& k, cl_uint index, DeviceArray& array)
+    void arg(const ClKernel& k, cl_uint index, const DeviceArray& array)
     {
         cl_mem mem = array.mem.get();
         cl_check(clSetKernelArg(k.get(), index, sizeof(cl_mem), &mem), "clSetKernelArg");
     }
     // Every argument of k, in order.
     template <typename... Values>
-    void args(const ClKernel& k, Values&... values)
+    void args(const ClKernel& k, const Values&... values)
     {
-        cl_uint index = 0;
+        args_from(k, 0, values...);
+    }
+    // Arguments first, first + 1, ... of k.
+    template <typename... Values>
+    void args_from(const ClKernel& k, cl_uint first, const Values&... values)
+    {
+        cl_uint index = first;
         (arg(k, index++, values), ...);
+    }
+    // Arguments 0 ... 7 of a splat kernel: the particle columns x y z
+    // temperature age vx vy vz.
+    void splat_particle_args(const ClKernel& k, const cl_mem* particles)
+    {
+        for (cl_uint i = 0; i < 8; ++i) arg(k, i, particles[i]);
     }
 
     ClDeviceInfo device_;
@@ -940,20 +952,14 @@ void OpenCLBackendImpl::splat_with_atomics(const cl_mem* particles, std::size_t 
 {
     if (request.passes) {
         const ClKernel& k = splat_particles_passes_;
-        for (cl_uint i = 0; i < 8; ++i) arg(k, i, particles[i]);
-        arg(k, 8, static_cast<cl_uint>(n));
-        arg(k, 9, params);
-        arg(k, 10, request.frame_time);
-        arg(k, 11, splat_sums_);
-        arg(k, 12, splat_pass_sums_);
+        splat_particle_args(k, particles);
+        args_from(k, 8, static_cast<cl_uint>(n), params, request.frame_time, splat_sums_, splat_pass_sums_);
         launch(k, n, splat_group_, "clEnqueueNDRangeKernel df_splat_particles_passes");
         return;
     }
     const ClKernel& k = splat_particles_;
-    for (cl_uint i = 0; i < 8; ++i) arg(k, i, particles[i]);
-    arg(k, 8, static_cast<cl_uint>(n));
-    arg(k, 9, params);
-    arg(k, 10, splat_sums_);
+    splat_particle_args(k, particles);
+    args_from(k, 8, static_cast<cl_uint>(n), params, splat_sums_);
     launch(k, n, splat_group_, "clEnqueueNDRangeKernel df_splat_particles");
 }
 
@@ -970,10 +976,8 @@ void OpenCLBackendImpl::splat_with_tiles(const cl_mem* particles, std::size_t n,
 
     reserve(splat_range_, n * sizeof(cl_uint2));
     const ClKernel& r = splat_tile_ranges_;
-    for (cl_uint i = 0; i < 8; ++i) arg(r, i, particles[i]);
-    arg(r, 8, static_cast<cl_uint>(n));
-    arg(r, 9, params);
-    arg(r, 10, splat_range_);
+    splat_particle_args(r, particles);
+    args_from(r, 8, static_cast<cl_uint>(n), params, splat_range_);
     launch(r, n, splat_group_, "clEnqueueNDRangeKernel df_splat_tile_ranges");
 
     zero(splat_tile_count_buffer_, bins * sizeof(cl_uint));
@@ -1010,28 +1014,17 @@ void OpenCLBackendImpl::splat_with_tiles(const cl_mem* particles, std::size_t n,
 
     if (request.passes) {
         const ClKernel& t = splat_tiles_passes_;
-        for (cl_uint i = 0; i < 8; ++i) arg(t, i, particles[i]);
-        arg(t, 8, params);
-        arg(t, 9, request.frame_time);
-        arg(t, 10, splat_tile_offset_);
-        arg(t, 11, static_cast<cl_uint>(blocks));
-        arg(t, 12, static_cast<cl_uint>(tiles_x));
-        arg(t, 13, static_cast<cl_uint>(tiles));
-        arg(t, 14, splat_tile_list_);
-        arg(t, 15, splat_sums_);
-        arg(t, 16, splat_pass_sums_);
+        splat_particle_args(t, particles);
+        args_from(t, 8, params, request.frame_time, splat_tile_offset_, static_cast<cl_uint>(blocks),
+                  static_cast<cl_uint>(tiles_x), static_cast<cl_uint>(tiles), splat_tile_list_, splat_sums_,
+                  splat_pass_sums_);
         launch(t, tiles, tile_group_, "clEnqueueNDRangeKernel df_splat_tiles_passes");
         return;
     }
     const ClKernel& t = splat_tiles_kernel_;
-    for (cl_uint i = 0; i < 8; ++i) arg(t, i, particles[i]);
-    arg(t, 8, params);
-    arg(t, 9, splat_tile_offset_);
-    arg(t, 10, static_cast<cl_uint>(blocks));
-    arg(t, 11, static_cast<cl_uint>(tiles_x));
-    arg(t, 12, static_cast<cl_uint>(tiles));
-    arg(t, 13, splat_tile_list_);
-    arg(t, 14, splat_sums_);
+    splat_particle_args(t, particles);
+    args_from(t, 8, params, splat_tile_offset_, static_cast<cl_uint>(blocks), static_cast<cl_uint>(tiles_x),
+              static_cast<cl_uint>(tiles), splat_tile_list_, splat_sums_);
     launch(t, tiles, tile_group_, "clEnqueueNDRangeKernel df_splat_tiles");
 }
 

@@ -41,6 +41,7 @@ struct VolumeGrid {
     std::vector<float> soot;         // sum of the smoke puffs' densities
 
     std::size_t voxels() const { return std::size_t(nx) * std::size_t(ny) * std::size_t(nz); }
+    bool has_velocity() const { return vel_x.size() == voxels() && vel_y.size() == voxels() && vel_z.size() == voxels(); }
     std::size_t index(int i, int j, int k) const
     {
         return std::size_t(i) + std::size_t(nx) * (std::size_t(j) + std::size_t(ny) * std::size_t(k));

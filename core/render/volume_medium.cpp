@@ -56,6 +56,13 @@ int spread_taps(const Scene& scene, double time, double h)
     return std::clamp(int(radius), 0, kMaxSpreadTaps);
 }
 
+// Puff q's finite speed, m/s; 0 for a puff without velocity columns.
+double puff_speed(const SmokeParticles& smoke, std::size_t q)
+{
+    if (q >= smoke.vx.size() || q >= smoke.vy.size() || q >= smoke.vz.size()) return 0.0;
+    return finite_speed(smoke.vx[q], smoke.vy[q], smoke.vz[q]);
+}
+
 std::size_t lattice_voxels(const df_march_lattice& l) { return std::size_t(l.nx) * std::size_t(l.ny) * std::size_t(l.nz); }
 
 std::size_t voxel_index(const df_march_lattice& l, int i, int j, int k)
@@ -77,8 +84,7 @@ void begin_medium(const Scene& scene, double time, const VolumeGrid& grid, const
     const Shutter shutter = shutter_of(scene);
     medium.shutter_open = shutter.open;
     medium.shutter_close = shutter.close;
-    const bool moving = shutter.is_open() && grid.vel_x.size() == grid.voxels() &&
-                        grid.vel_y.size() == grid.voxels() && grid.vel_z.size() == grid.voxels();
+    const bool moving = shutter.is_open() && grid.has_velocity();
     // The farthest the shutter takes anything from its place at the frame's instant, per m/s.
     const double reach_time = std::max(std::abs(double(shutter.open)), std::abs(double(shutter.close)));
     double top_speed = 0.0;
@@ -137,9 +143,7 @@ void begin_medium(const Scene& scene, double time, const VolumeGrid& grid, const
         const std::size_t n = std::min({smoke.x.size(), smoke.y.size(), smoke.z.size(), smoke.size.size()});
         for (std::size_t q = 0; q < n; ++q) {
             const double c[3] = {smoke.x[q], smoke.y[q], smoke.z[q]};
-            const double travel = shutter.is_open() && q < smoke.vx.size() && q < smoke.vy.size() && q < smoke.vz.size()
-                                      ? finite_speed(smoke.vx[q], smoke.vy[q], smoke.vz[q]) * reach_time
-                                      : 0.0;
+            const double travel = shutter.is_open() ? puff_speed(smoke, q) * reach_time : 0.0;
             const double reach = std::max(0.5 * double(smoke.size[q]), s) + travel;
             if (!std::isfinite(c[0] + c[1] + c[2]) || !std::isfinite(reach)) continue;
             for (int a = 0; a < 3; ++a) {
@@ -199,8 +203,7 @@ void shade_medium(const Scene& scene, double time, const VolumeGrid& grid, const
     const bool darkened_ramp = render.color_mode == DF_COLOR_RAMP && render.darkening;
     const df_march_lattice& l = medium.params.fire;
     const std::size_t row = std::size_t(l.nx), layer = row * std::size_t(l.ny);
-    const bool motion = medium.params.passes && grid.vel_x.size() == grid.voxels() &&
-                        grid.vel_y.size() == grid.voxels() && grid.vel_z.size() == grid.voxels();
+    const bool motion = medium.params.passes && grid.has_velocity();
     const float frame_time = static_cast<float>(1.0 / scene.fps);
     for (std::size_t m = first; m < last; ++m) {
         float* out = medium.fire.data() + m * DF_MARCH_CHANNELS;
@@ -380,12 +383,12 @@ void add_soot(const Scene& scene, double time, const SmokeParticles& smoke, Volu
         // With the shutter open, balls at most half a reach apart along its path share its soot.
         double velocity[3] = {0.0, 0.0, 0.0};
         int taps = 1;
-        if (shutter_open && q < smoke.vx.size() && q < smoke.vy.size() && q < smoke.vz.size() &&
-            finite_speed(smoke.vx[q], smoke.vy[q], smoke.vz[q]) > 0.0) {
+        const double speed = shutter_open ? puff_speed(smoke, q) : 0.0;
+        if (speed > 0.0) {
             velocity[0] = smoke.vx[q];
             velocity[1] = smoke.vy[q];
             velocity[2] = smoke.vz[q];
-            const double path = finite_speed(velocity[0], velocity[1], velocity[2]) * (t1 - t0);
+            const double path = speed * (t1 - t0);
             taps = std::clamp(int(std::ceil(2.0 * path / reach)) + 1, 1, kMaxSootTaps);
             peak /= taps;
         }
