@@ -313,13 +313,26 @@ def _start_client(scheduler: str, workers: int, quiet: bool):
     from distributed import Client, LocalCluster
 
     if scheduler == "local":
+        import dask
+
         # Worker processes forked from a server that has imported Dask once,
         # instead of each spawned afresh and importing it again: the cluster is
         # up about 0.6 s sooner on two cores. A method set in the environment wins.
         if "DASK_DISTRIBUTED__WORKER__MULTIPROCESSING_METHOD" not in os.environ:
-            import dask
-
             dask.config.set({"distributed.worker.multiprocessing-method": "forkserver"})
+        # A chunk runs for seconds, so the workers' housekeeping can be calmer
+        # than Dask's defaults, which suit millisecond tasks: no statistical
+        # profiler sampling the rendering thread 100 times a second, and
+        # event-loop, system and memory checks 5-10 times less often. On the
+        # workers' own cores this is CPU the frames get back (about 3 % of a
+        # two-worker run here). The local cluster has no dashboard to show
+        # the profiles anyway.
+        dask.config.set({
+            "distributed.worker.profile.enabled": False,
+            "distributed.admin.tick.interval": "200ms",
+            "distributed.admin.system-monitor.interval": "2s",
+            "distributed.worker.memory.monitor-interval": "1s",
+        })
         # One single-threaded worker process per core: a frame's PNG/EXR
         # encoding is serial, so processes scale where threads would not.
         cluster = LocalCluster(
