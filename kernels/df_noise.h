@@ -173,6 +173,24 @@ DF_INLINE float df_noise_grad3(df_u32 h, float x, float y, float z)
     return gx + gy + gz;
 }
 
+/* One of three gradient noises at the cell's corners hashed h[0..7]: the
+ * component the hash bits from `shift` pick, at offset (x, y, z) in the cell,
+ * with fades (a, b, c). A function, not a loop over the components, so a loop
+ * that calls it has no loop inside and vectorizes. */
+DF_INLINE float df_noise_grad3_trilinear(const df_u32* h, df_u32 shift, float x, float y, float z, float a, float b,
+                                         float c)
+{
+    float n0 = df_noise_grad3(h[0] >> shift, x, y, z), n1 = df_noise_grad3(h[1] >> shift, x - 1.0f, y, z);
+    float n2 = df_noise_grad3(h[2] >> shift, x, y - 1.0f, z), n3 = df_noise_grad3(h[3] >> shift, x - 1.0f, y - 1.0f, z);
+    float n4 = df_noise_grad3(h[4] >> shift, x, y, z - 1.0f), n5 = df_noise_grad3(h[5] >> shift, x - 1.0f, y, z - 1.0f);
+    float n6 = df_noise_grad3(h[6] >> shift, x, y - 1.0f, z - 1.0f);
+    float n7 = df_noise_grad3(h[7] >> shift, x - 1.0f, y - 1.0f, z - 1.0f);
+    float e0 = n0 + a * (n1 - n0), e1 = n2 + a * (n3 - n2);
+    float e2 = n4 + a * (n5 - n4), e3 = n6 + a * (n7 - n6);
+    float f0 = e0 + b * (e1 - e0), f1 = e2 + b * (e3 - e2);
+    return f0 + c * (f1 - f0);
+}
+
 /* Three 3D gradient noises at (u, v, w), periodic in v with period `period` cells. */
 DF_INLINE void df_noise_grad3_periodic(df_u32 key, float u, float v, float w, df_i32 period, float* out)
 {
@@ -191,18 +209,9 @@ DF_INLINE void df_noise_grad3_periodic(df_u32 key, float u, float v, float w, df
     h[5] = df_noise_corner(key, i0 + 1, j0, k0 + 1, 0);
     h[6] = df_noise_corner(key, i0, j1, k0 + 1, 0);
     h[7] = df_noise_corner(key, i0 + 1, j1, k0 + 1, 0);
-    for (int comp = 0; comp < 3; ++comp) {
-        df_u32 s = (df_u32)(3 * comp);
-        float n0 = df_noise_grad3(h[0] >> s, x, y, z), n1 = df_noise_grad3(h[1] >> s, x - 1.0f, y, z);
-        float n2 = df_noise_grad3(h[2] >> s, x, y - 1.0f, z), n3 = df_noise_grad3(h[3] >> s, x - 1.0f, y - 1.0f, z);
-        float n4 = df_noise_grad3(h[4] >> s, x, y, z - 1.0f), n5 = df_noise_grad3(h[5] >> s, x - 1.0f, y, z - 1.0f);
-        float n6 = df_noise_grad3(h[6] >> s, x, y - 1.0f, z - 1.0f);
-        float n7 = df_noise_grad3(h[7] >> s, x - 1.0f, y - 1.0f, z - 1.0f);
-        float e0 = n0 + a * (n1 - n0), e1 = n2 + a * (n3 - n2);
-        float e2 = n4 + a * (n5 - n4), e3 = n6 + a * (n7 - n6);
-        float f0 = e0 + b * (e1 - e0), f1 = e2 + b * (e3 - e2);
-        out[comp] = f0 + c * (f1 - f0);
-    }
+    out[0] = df_noise_grad3_trilinear(h, 0u, x, y, z, a, b, c);
+    out[1] = df_noise_grad3_trilinear(h, 3u, x, y, z, a, b, c);
+    out[2] = df_noise_grad3_trilinear(h, 6u, x, y, z, a, b, c);
 }
 
 /* Octaves level 2 sums: the scales scale_max / 2^i that are >= scale_min. */

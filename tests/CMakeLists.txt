@@ -41,6 +41,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_simulation.cpp
   test_skeleton_render.cpp
   test_smoke.cpp
+  test_turbulence_lattice.cpp
   test_vdb_writer.cpp
   test_volume.cpp
   test_volume_render.cpp

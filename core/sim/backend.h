@@ -65,10 +65,12 @@ inline constexpr std::size_t kFireRecordFloats =
 // for velocities. A frame's particles are therefore a pure function of the
 // scene, the frame and the two skeletons (docs/model.md "Coherent fire
 // particles"). lengths, if given, receives each spline's arc length by index.
-// Implemented in core/sim/simulation.cpp.
+// host, if given, builds the level-2 lattices on its threads (for_each_block;
+// the same bits either way). Implemented in core/sim/simulation.cpp.
+class Backend;
 std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spline> splines,
                               std::vector<df_fire_spline>& records, std::vector<float>& data,
-                              ResampleScratch& scratch, float* lengths = nullptr);
+                              ResampleScratch& scratch, float* lengths = nullptr, Backend* host = nullptr);
 
 // Removes the first `count` records and their data (each record's data is
 // kFireRecordFloats, in record order) and shifts the others' offsets.

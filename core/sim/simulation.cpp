@@ -4,6 +4,7 @@
 #include "core/model/calibration.h"
 #include "core/render/camera.h"
 #include "core/render/smoke_composite.h"
+#include "core/sim/turbulence_lattice.h"
 #include "core/sim/volume_render.h"
 #include "core/model/catmull_rom.h"
 #include "core/model/jitter.h"
@@ -487,45 +488,6 @@ const df_fire_spline* find_previous(const std::vector<df_fire_spline>& records, 
     return nullptr;
 }
 
-// Level 2 (docs/model.md "Noise levels"): the record's turbulence lattice at
-// time `now`, appended to its data, for coherent particles to read. Its
-// spacing is l_min / 2, widened where a long or wide flame would need more
-// than kMaxLatticeNodes nodes (the smallest eddies then blur a little); the
-// memory budget counts that many per spline and frame kept.
-constexpr long kMaxLatticeNodes = DF_TURB_MAX_NODES;
-
-void append_turbulence_lattice(const Scene& scene, double now, std::uint32_t family, df_fire_spline& fs,
-                               std::vector<float>& data)
-{
-    const TurbulenceSettings& ts = scene.noise.turbulence;
-    const df_turbulence_params p{ts.amplitude.at(now), ts.scale_max.at(now), ts.scale_min.at(now), ts.speed.at(now)};
-    if (!(p.amplitude > 0.0f) || !std::isfinite(fs.length)) return;
-    // Start where the rows alone fit, so the int row count cannot overflow.
-    float spacing = std::max(df_turbulence_spacing(&p), fs.length / float(kMaxLatticeNodes));
-    df_i32 heights = 0, angles = 0;
-    for (;;) {
-        heights = df_turbulence_heights(fs.length, spacing);
-        angles = df_turbulence_angles(fs.radius, spacing);
-        if (long(heights) * long(angles + 1) <= kMaxLatticeNodes) break;
-        spacing *= 1.25f;
-    }
-    fs.flags |= DF_FIRE_TURBULENCE;
-    fs.turb_offset = static_cast<df_u32>(data.size());
-    fs.turb_heights = heights;
-    fs.turb_angles = angles;
-    fs.turb_spacing = spacing;
-    fs.prev_turb_offset = fs.turb_offset;
-    fs.prev_turb_heights = heights;
-    fs.prev_turb_angles = angles;
-    fs.prev_turb_spacing = spacing;
-    const df_u32 key = df_key(scene.seed, DF_STREAM_TURBULENCE, family, 0u);
-    data.resize(data.size() + df_turbulence_lattice_floats(heights, angles));
-    float* node = data.data() + fs.turb_offset;
-    for (df_i32 i = 0; i < heights; ++i)
-        for (df_i32 j = 0; j <= angles; ++j, node += 3)
-            df_turbulence_node(&p, key, fs.radius, spacing, angles, i, j, static_cast<float>(now), node);
-}
-
 // A family's records cover adjacent gas-age ranges (a plume's starts where
 // its parent was cut), so their particle ranges may share a boundary index
 // after rounding: the later record gives it up, keeping every id unique.
@@ -568,7 +530,7 @@ void set_coherent_range(df_fire_spline& fs, double now, double rate, float lo, f
 
 std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spline> splines,
                               std::vector<df_fire_spline>& records, std::vector<float>& data,
-                              ResampleScratch& scratch, float* lengths)
+                              ResampleScratch& scratch, float* lengths, Backend* host)
 {
     // Scene values at the frame's start, the birth schedule at its end (when
     // the skeleton is the one given).
@@ -634,7 +596,7 @@ std::size_t append_fire_frame(const Scene& scene, int frame, std::span<const Spl
             const float hi = fs.age_scale > 0.0f ? fs.age_lo + float(DF_AGE_MAP_SIZE - 1) / fs.age_scale : fs.age_lo;
             set_coherent_range(fs, now, rate, fs.age_lo, hi);
             clip_to_family(fs, records, first);
-            append_turbulence_lattice(scene, now, s.particle_family, fs, data);
+            append_turbulence_lattice(scene, now, s.particle_family, fs, data, host);
             if (prev && (prev->flags & DF_FIRE_TURBULENCE) && (fs.flags & DF_FIRE_TURBULENCE)) {
                 fs.prev_turb_offset = prev->turb_offset;
                 fs.prev_turb_heights = prev->turb_heights;
@@ -697,7 +659,7 @@ void Simulation::generate_fire(double t)
     drop_fire_records(fire_splines_, tables_, stale);
     lengths_.assign(splines_.size(), 0.0f);
     const std::size_t first =
-        append_fire_frame(scene_, frames_done_, splines_, fire_splines_, tables_, scratch_, lengths_.data());
+        append_fire_frame(scene_, frames_done_, splines_, fire_splines_, tables_, scratch_, lengths_.data(), &backend_);
     stats_.timings_ms.emplace_back("tables", ms_since(phase));
 
     phase = Clock::now();
@@ -894,7 +856,8 @@ void Simulation::restore_state(std::span<const std::byte> state)
     tables_.clear();
     lengths_.assign(splines_.size(), 0.0f);
     if (frames_done_ > 0)  // the records generate_fire left, from the same skeleton
-        append_fire_frame(scene_, frames_done_ - 1, splines_, fire_splines_, tables_, scratch_, lengths_.data());
+        append_fire_frame(scene_, frames_done_ - 1, splines_, fire_splines_, tables_, scratch_, lengths_.data(),
+                          &backend_);
     separations_this_frame_ = separations;
     fire_.resize(0);
     stats_ = FrameStats{};
