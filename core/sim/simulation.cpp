@@ -704,35 +704,60 @@ void Simulation::collect_stats(double t)
     const std::size_t n = fire_.size();
     st.fire_particles = n;
     if (n == 0) return;
-    // Eight running sums and bounds per axis, lane k taking particles k, k + 8,
-    // ...: a fixed order (the same bits on every backend and thread count)
-    // that the compiler can vectorize, unlike one serial sum of doubles.
-    constexpr std::size_t kLanes = 8;
+    // Sums and bounds per chunk of kChunk particles, on the backend's threads,
+    // then the chunks' in chunk order: a fixed order whatever the split (the
+    // same bits on every backend and thread count). Within a chunk eight
+    // running sums and bounds per axis, lane k taking particles k, k + 8, ...,
+    // which the compiler vectorizes, unlike one serial sum of doubles.
+    constexpr std::size_t kChunk = 4096, kLanes = 8;
+    struct Partial {
+        double sum[3];
+        float lo[3], hi[3];
+    };
+    std::vector<Partial> partials((n + kChunk - 1) / kChunk);
     const float* coords[3] = {fire_.x.data(), fire_.y.data(), fire_.z.data()};
-    for (int axis = 0; axis < 3; ++axis) {
-        const float* v = coords[axis];
-        double sum[kLanes] = {};
-        float lo[kLanes], hi[kLanes];
-        std::fill(lo, lo + kLanes, std::numeric_limits<float>::max());
-        std::fill(hi, hi + kLanes, -std::numeric_limits<float>::max());
-        std::size_t i = 0;
-        for (; i + kLanes <= n; i += kLanes) {
-            for (std::size_t k = 0; k < kLanes; ++k) {
-                sum[k] += v[i + k];
-                lo[k] = std::min(lo[k], v[i + k]);
-                hi[k] = std::max(hi[k], v[i + k]);
+    backend_.for_each_block(partials.size(), [&](std::size_t first, std::size_t last) {
+        for (std::size_t c = first; c < last; ++c) {
+            const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
+            for (int axis = 0; axis < 3; ++axis) {
+                const float* v = coords[axis];
+                double sum[kLanes] = {};
+                float lo[kLanes], hi[kLanes];
+                std::fill(lo, lo + kLanes, std::numeric_limits<float>::max());
+                std::fill(hi, hi + kLanes, -std::numeric_limits<float>::max());
+                std::size_t i = begin;
+                for (; i + kLanes <= end; i += kLanes) {
+                    for (std::size_t k = 0; k < kLanes; ++k) {
+                        sum[k] += v[i + k];
+                        lo[k] = std::min(lo[k], v[i + k]);
+                        hi[k] = std::max(hi[k], v[i + k]);
+                    }
+                }
+                for (std::size_t k = 0; i < end; ++i, ++k) {
+                    sum[k] += v[i];
+                    lo[k] = std::min(lo[k], v[i]);
+                    hi[k] = std::max(hi[k], v[i]);
+                }
+                Partial& part = partials[c];
+                part.sum[axis] = 0.0;
+                part.lo[axis] = lo[0];
+                part.hi[axis] = hi[0];
+                for (std::size_t k = 0; k < kLanes; ++k) {
+                    part.sum[axis] += sum[k];
+                    part.lo[axis] = std::min(part.lo[axis], lo[k]);
+                    part.hi[axis] = std::max(part.hi[axis], hi[k]);
+                }
             }
         }
-        for (std::size_t k = 0; i < n; ++i, ++k) {
-            sum[k] += v[i];
-            lo[k] = std::min(lo[k], v[i]);
-            hi[k] = std::max(hi[k], v[i]);
-        }
+    });
+    for (int axis = 0; axis < 3; ++axis) {
         double total = 0.0;
-        for (std::size_t k = 0; k < kLanes; ++k) {
-            total += sum[k];
-            st.fire_bbox_min[axis] = k == 0 ? lo[k] : std::min(st.fire_bbox_min[axis], lo[k]);
-            st.fire_bbox_max[axis] = k == 0 ? hi[k] : std::max(st.fire_bbox_max[axis], hi[k]);
+        st.fire_bbox_min[axis] = partials[0].lo[axis];
+        st.fire_bbox_max[axis] = partials[0].hi[axis];
+        for (const Partial& part : partials) {
+            total += part.sum[axis];
+            st.fire_bbox_min[axis] = std::min(st.fire_bbox_min[axis], part.lo[axis]);
+            st.fire_bbox_max[axis] = std::max(st.fire_bbox_max[axis], part.hi[axis]);
         }
         st.fire_centroid[axis] = float(total / double(n));
     }
