@@ -709,7 +709,7 @@ void Simulation::collect_stats(double t)
     // same bits on every backend and thread count). Within a chunk eight
     // running sums and bounds per axis, lane k taking particles k, k + 8, ...,
     // which the compiler vectorizes, unlike one serial sum of doubles.
-    constexpr std::size_t kChunk = 4096, kLanes = 8;
+    constexpr std::size_t kChunk = 1024, kLanes = 8;
     struct Partial {
         double sum[3];
         float lo[3], hi[3];
