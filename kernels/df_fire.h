@@ -31,35 +31,40 @@ DF_INLINE df_i32 df_fire_accept(DF_GLOBAL_CONST float* profile, df_u32 n, float 
 
 /* Maps an accepted candidate into the spline's space: height cy becomes the
  * arc-length fraction, (cx, cz) the offset in the rotation-minimizing frame.
- * cos(theta) * r = cx and sin(theta) * r = cz, so no trigonometry is needed. */
-DF_INLINE void df_fire_map(DF_GLOBAL_CONST float* table, float radius, float growth, float cx, float cy, float cz,
-                           float* x, float* y, float* z, float* temperature, float* age)
+ * cos(theta) * r = cx and sin(theta) * r = cz, so no trigonometry is needed.
+ * The arc table starts at tables[table]: an offset, not a pointer, so that the
+ * whole index is one signed 32-bit sum, which GCC gathers 16 at a time (a
+ * pointer plus an unsigned offset made it gather 8 at a time with 64-bit
+ * indices, at about twice the cost). */
+DF_INLINE void df_fire_map(DF_GLOBAL_CONST float* tables, df_i32 table, float radius, float growth, float cx,
+                           float cy, float cz, float* x, float* y, float* z, float* temperature, float* age)
 {
     float s = cy * (float)(DF_TABLE_SIZE - 1);
     df_i32 j = df_clampi((df_i32)s, 0, DF_TABLE_SIZE - 2);
     float f = s - (float)j;
     float g = 1.0f - f;
     /* Indices, not row pointers: GCC vectorizes indexed loads as gathers. */
-    df_i32 a = j * DF_TABLE_STRIDE;
+    df_i32 a = table + j * DF_TABLE_STRIDE;
     df_i32 b = a + DF_TABLE_STRIDE;
     /* A jet widens along its arc (fire.spread_rate); growth 0 adds exactly 0. */
     float r = radius + growth * cy;
     float ox = r * cx, oz = r * cz;
-    float nx = table[a + DF_T_NX] * g + table[b + DF_T_NX] * f, ny = table[a + DF_T_NY] * g + table[b + DF_T_NY] * f,
-          nz = table[a + DF_T_NZ] * g + table[b + DF_T_NZ] * f;
-    float bx = table[a + DF_T_BX] * g + table[b + DF_T_BX] * f, by = table[a + DF_T_BY] * g + table[b + DF_T_BY] * f,
-          bz = table[a + DF_T_BZ] * g + table[b + DF_T_BZ] * f;
-    *x = (table[a + DF_T_PX] * g + table[b + DF_T_PX] * f) + ox * nx + oz * bx;
-    *y = (table[a + DF_T_PY] * g + table[b + DF_T_PY] * f) + ox * ny + oz * by;
-    *z = (table[a + DF_T_PZ] * g + table[b + DF_T_PZ] * f) + ox * nz + oz * bz;
-    *temperature = table[a + DF_T_TEMPERATURE] * g + table[b + DF_T_TEMPERATURE] * f;
-    *age = table[a + DF_T_AGE] * g + table[b + DF_T_AGE] * f;
+    float nx = tables[a + DF_T_NX] * g + tables[b + DF_T_NX] * f, ny = tables[a + DF_T_NY] * g + tables[b + DF_T_NY] * f,
+          nz = tables[a + DF_T_NZ] * g + tables[b + DF_T_NZ] * f;
+    float bx = tables[a + DF_T_BX] * g + tables[b + DF_T_BX] * f, by = tables[a + DF_T_BY] * g + tables[b + DF_T_BY] * f,
+          bz = tables[a + DF_T_BZ] * g + tables[b + DF_T_BZ] * f;
+    *x = (tables[a + DF_T_PX] * g + tables[b + DF_T_PX] * f) + ox * nx + oz * bx;
+    *y = (tables[a + DF_T_PY] * g + tables[b + DF_T_PY] * f) + ox * ny + oz * by;
+    *z = (tables[a + DF_T_PZ] * g + tables[b + DF_T_PZ] * f) + ox * nz + oz * bz;
+    *temperature = tables[a + DF_T_TEMPERATURE] * g + tables[b + DF_T_TEMPERATURE] * f;
+    *age = tables[a + DF_T_AGE] * g + tables[b + DF_T_AGE] * f;
 }
 
 /* Maps a coherent particle: its centre on the smoothed centreline at arc
  * fraction cy, its offset (cx, cz) in the smoothed frame (m, k); temperature
- * and age from the table. */
-DF_INLINE void df_fire_map_coherent(DF_GLOBAL_CONST float* table, DF_GLOBAL_CONST float* frames, float radius,
+ * and age from the table. The arc table and the frames start at
+ * tables[table] and tables[frames] (offsets, as df_fire_map). */
+DF_INLINE void df_fire_map_coherent(DF_GLOBAL_CONST float* tables, df_i32 table, df_i32 frames, float radius,
                                     float growth, float cx, float cy, float cz, float* x, float* y, float* z,
                                     float* temperature, float* age)
 {
@@ -67,24 +72,24 @@ DF_INLINE void df_fire_map_coherent(DF_GLOBAL_CONST float* table, DF_GLOBAL_CONS
     df_i32 j = df_clampi((df_i32)s, 0, DF_TABLE_SIZE - 2);
     float f = s - (float)j;
     float g = 1.0f - f;
-    df_i32 a = j * DF_FRAME_STRIDE;
+    df_i32 a = frames + j * DF_FRAME_STRIDE;
     df_i32 b = a + DF_FRAME_STRIDE;
     /* A jet widens along its arc (fire.spread_rate); growth 0 adds exactly 0. */
     float r = radius + growth * cy;
     float ox = r * cx, oz = r * cz;
-    float mx = frames[a + DF_F_MX] * g + frames[b + DF_F_MX] * f,
-          my = frames[a + DF_F_MX + 1] * g + frames[b + DF_F_MX + 1] * f,
-          mz = frames[a + DF_F_MX + 2] * g + frames[b + DF_F_MX + 2] * f;
-    float kx = frames[a + DF_F_KX] * g + frames[b + DF_F_KX] * f,
-          ky = frames[a + DF_F_KX + 1] * g + frames[b + DF_F_KX + 1] * f,
-          kz = frames[a + DF_F_KX + 2] * g + frames[b + DF_F_KX + 2] * f;
-    *x = (frames[a + DF_F_PX] * g + frames[b + DF_F_PX] * f) + ox * mx + oz * kx;
-    *y = (frames[a + DF_F_PX + 1] * g + frames[b + DF_F_PX + 1] * f) + ox * my + oz * ky;
-    *z = (frames[a + DF_F_PX + 2] * g + frames[b + DF_F_PX + 2] * f) + ox * mz + oz * kz;
-    df_i32 ta = j * DF_TABLE_STRIDE;
+    float mx = tables[a + DF_F_MX] * g + tables[b + DF_F_MX] * f,
+          my = tables[a + DF_F_MX + 1] * g + tables[b + DF_F_MX + 1] * f,
+          mz = tables[a + DF_F_MX + 2] * g + tables[b + DF_F_MX + 2] * f;
+    float kx = tables[a + DF_F_KX] * g + tables[b + DF_F_KX] * f,
+          ky = tables[a + DF_F_KX + 1] * g + tables[b + DF_F_KX + 1] * f,
+          kz = tables[a + DF_F_KX + 2] * g + tables[b + DF_F_KX + 2] * f;
+    *x = (tables[a + DF_F_PX] * g + tables[b + DF_F_PX] * f) + ox * mx + oz * kx;
+    *y = (tables[a + DF_F_PX + 1] * g + tables[b + DF_F_PX + 1] * f) + ox * my + oz * ky;
+    *z = (tables[a + DF_F_PX + 2] * g + tables[b + DF_F_PX + 2] * f) + ox * mz + oz * kz;
+    df_i32 ta = table + j * DF_TABLE_STRIDE;
     df_i32 tb = ta + DF_TABLE_STRIDE;
-    *temperature = table[ta + DF_T_TEMPERATURE] * g + table[tb + DF_T_TEMPERATURE] * f;
-    *age = table[ta + DF_T_AGE] * g + table[tb + DF_T_AGE] * f;
+    *temperature = tables[ta + DF_T_TEMPERATURE] * g + tables[tb + DF_T_TEMPERATURE] * f;
+    *age = tables[ta + DF_T_AGE] * g + tables[tb + DF_T_AGE] * f;
 }
 
 /* Pseudo-angle of (x, z) in turns, in [0, 1): the diamond angle, which grows
@@ -133,14 +138,15 @@ DF_INLINE void df_fire_turbulence_prev(DF_GLOBAL_CONST float* tables, const df_f
                        sp->prev_turb_spacing, sp->prev_length, sp->radius + sp->prev_growth * *u, cx, u, cz);
 }
 
-/* The arc fraction where the gas is `age` old, from an age map; ages outside
- * the spline clamp to its base or tip. */
-DF_INLINE float df_fire_arc_at_age(DF_GLOBAL_CONST float* map, float lo, float scale, float age)
+/* The arc fraction where the gas is `age` old, from the age map at
+ * tables[map] (an offset, as df_fire_map); ages outside the spline clamp to
+ * its base or tip. */
+DF_INLINE float df_fire_arc_at_age(DF_GLOBAL_CONST float* tables, df_i32 map, float lo, float scale, float age)
 {
     float s = df_clampf((age - lo) * scale, 0.0f, (float)(DF_AGE_MAP_SIZE - 1));
     df_i32 j = df_clampi((df_i32)s, 0, DF_AGE_MAP_SIZE - 2);
     float f = s - (float)j;
-    return map[j] * (1.0f - f) + map[j + 1] * f;
+    return tables[map + j] * (1.0f - f) + tables[map + j + 1] * f;
 }
 
 /* Velocity (m/s) of a particle at (cx, cz) across the flame in gas of age
@@ -160,8 +166,8 @@ DF_INLINE void df_fire_velocity(DF_GLOBAL_CONST float* tables, const df_fire_spl
         *vz = 0.0f;
         return;
     }
-    float u = df_fire_arc_at_age(tables + sp->map_offset, sp->age_lo, sp->age_scale, age + sp->aging * sp->dt);
-    float up = df_fire_arc_at_age(tables + sp->prev_map_offset, sp->prev_age_lo, sp->prev_age_scale, age);
+    float u = df_fire_arc_at_age(tables, (df_i32)sp->map_offset, sp->age_lo, sp->age_scale, age + sp->aging * sp->dt);
+    float up = df_fire_arc_at_age(tables, (df_i32)sp->prev_map_offset, sp->prev_age_lo, sp->prev_age_scale, age);
     float ax, ay, az, px, py, pz, t, a;
     if (sp->flags & DF_FIRE_COHERENT) {
         /* each frame's position with that frame's level-2 displacement */
@@ -170,13 +176,13 @@ DF_INLINE void df_fire_velocity(DF_GLOBAL_CONST float* tables, const df_fire_spl
             df_fire_turbulence_now(tables, sp, &acx, &u, &acz);
             df_fire_turbulence_prev(tables, sp, &pcx, &up, &pcz);
         }
-        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, sp->growth, acx, u,
+        df_fire_map_coherent(tables, (df_i32)sp->table_offset, (df_i32)sp->frame_offset, sp->radius, sp->growth, acx, u,
                              acz, &ax, &ay, &az, &t, &a);
-        df_fire_map_coherent(tables + sp->prev_table_offset, tables + sp->prev_frame_offset, sp->radius,
+        df_fire_map_coherent(tables, (df_i32)sp->prev_table_offset, (df_i32)sp->prev_frame_offset, sp->radius,
                              sp->prev_growth, pcx, up, pcz, &px, &py, &pz, &t, &a);
     } else {
-        df_fire_map(tables + sp->table_offset, sp->radius, sp->growth, cx, u, cz, &ax, &ay, &az, &t, &a);
-        df_fire_map(tables + sp->prev_table_offset, sp->radius, sp->prev_growth, cx, up, cz, &px, &py, &pz, &t, &a);
+        df_fire_map(tables, (df_i32)sp->table_offset, sp->radius, sp->growth, cx, u, cz, &ax, &ay, &az, &t, &a);
+        df_fire_map(tables, (df_i32)sp->prev_table_offset, sp->radius, sp->prev_growth, cx, up, cz, &px, &py, &pz, &t, &a);
     }
     float inv = 1.0f / sp->dt;
     *vx = (ax - px) * inv;
@@ -198,7 +204,7 @@ DF_INLINE df_i32 df_fire_place(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST fl
         *cz = 2.0f * df_uniform(df_hash(h ^ 0xb5297a4du)) - 1.0f;
         float tau = sp->tau_first - (float)i * sp->birth_interval;
         *gas_age = sp->start_age + sp->aging * tau;
-        *u = df_fire_arc_at_age(tables + sp->map_offset, sp->age_lo, sp->age_scale, *gas_age);
+        *u = df_fire_arc_at_age(tables, (df_i32)sp->map_offset, sp->age_lo, sp->age_scale, *gas_age);
     } else {
         df_fire_candidate_point(sp->key, i, cx, u, cz);
         *gas_age = 0.0f;
@@ -218,10 +224,10 @@ DF_INLINE void df_fire_finish(DF_GLOBAL_CONST float* tables, const df_fire_splin
          * making them pop in and out of the flame */
         float mcx = cx, mu = u, mcz = cz;
         if (sp->flags & DF_FIRE_TURBULENCE) df_fire_turbulence_now(tables, sp, &mcx, &mu, &mcz);
-        df_fire_map_coherent(tables + sp->table_offset, tables + sp->frame_offset, sp->radius, sp->growth, mcx, mu,
+        df_fire_map_coherent(tables, (df_i32)sp->table_offset, (df_i32)sp->frame_offset, sp->radius, sp->growth, mcx, mu,
                              mcz, x, y, z, temperature, age);
     } else {
-        df_fire_map(tables + sp->table_offset, sp->radius, sp->growth, cx, u, cz, x, y, z, temperature, age);
+        df_fire_map(tables, (df_i32)sp->table_offset, sp->radius, sp->growth, cx, u, cz, x, y, z, temperature, age);
         gas_age = *age;
     }
     df_fire_velocity(tables, sp, gas_age, cx, cz, vx, vy, vz);
@@ -235,7 +241,7 @@ DF_INLINE df_i32 df_fire_candidate(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONS
     float cx, cy, cz;
     df_fire_candidate_point(sp->key, candidate, &cx, &cy, &cz);
     df_i32 ok = df_fire_accept(profiles + sp->profile_offset, sp->profile_size, cx, cy, cz);
-    df_fire_map(tables + sp->table_offset, sp->radius, sp->growth, cx, cy, cz, x, y, z, temperature, age);
+    df_fire_map(tables, (df_i32)sp->table_offset, sp->radius, sp->growth, cx, cy, cz, x, y, z, temperature, age);
     return ok;
 }
 
