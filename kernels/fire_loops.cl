@@ -46,6 +46,9 @@ __kernel void df_fire_place_groups(__global const df_fire_spline* restrict splin
     const uint n = df_group_candidates(&sp, first);
     __global uchar* restrict flag = accepted + (size_t)g * DF_FIRE_GROUP;
     uint count = 0u;
+    /* 16 lanes, AVX-512's width: LLVM's own choice is 8, and these loops are
+     * mostly gathers, which 16 lanes do about 10 % faster on PoCL. */
+#pragma clang loop vectorize_width(16)
     for (uint i = 0u; i < n; ++i) {
         float cx, u, cz, gas_age;
         const df_i32 ok = df_fire_place(tables, profiles, &sp, first + i, &cx, &u, &cz, &gas_age);
@@ -87,7 +90,7 @@ __kernel void df_fire_write_groups(__global const df_fire_spline* restrict splin
      * (coherent) or the candidate's. */
     const ulong high = (ulong)sp.spline_id << 32;
     const uint low0 = ((DF_FIRE_FORM & DF_FIRE_COHERENT) ? sp.first : 0u) + first;
-#pragma clang loop vectorize_width(8)
+#pragma clang loop vectorize_width(16) /* as in df_fire_place_groups */
     for (uint j = 0u; j < m; ++j) {
         const uint c = first + index[j];
         float cx, u, cz, gas_age, x, y, z, t, a, vx, vy, vz;
