@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 namespace dragonfire::core {
@@ -707,8 +708,8 @@ void Simulation::collect_stats(double t)
     // Sums and bounds per chunk of kChunk particles, on the backend's threads,
     // then the chunks' in chunk order: a fixed order whatever the split (the
     // same bits on every backend and thread count). Within a chunk eight
-    // running sums and bounds per axis, lane k taking particles k, k + 8, ...,
-    // which the compiler vectorizes, unlike one serial sum of doubles.
+    // running sums and bounds per axis, lane k taking particles k, k + 8, ...:
+    // a vector's lanes, unlike one serial sum of doubles.
     constexpr std::size_t kChunk = 1024, kLanes = 8;
     struct Partial {
         double sum[3];
@@ -721,17 +722,31 @@ void Simulation::collect_stats(double t)
             const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
             for (int axis = 0; axis < 3; ++axis) {
                 const float* v = coords[axis];
-                double sum[kLanes] = {};
-                float lo[kLanes], hi[kLanes];
-                std::fill(lo, lo + kLanes, std::numeric_limits<float>::max());
-                std::fill(hi, hi + kLanes, -std::numeric_limits<float>::max());
+                // The lanes as GCC vectors: written as loops over arrays GCC
+                // left them scalar. Each lane does what std::min / std::max
+                // and += do, so the bits are the arrays'.
+                using Floats = float __attribute__((vector_size(kLanes * sizeof(float))));
+                using Doubles = double __attribute__((vector_size(kLanes * sizeof(double))));
+                Doubles lane_sum = {};
+                Floats lane_lo, lane_hi;
+                for (std::size_t k = 0; k < kLanes; ++k) {
+                    lane_lo[k] = std::numeric_limits<float>::max();
+                    lane_hi[k] = -std::numeric_limits<float>::max();
+                }
                 std::size_t i = begin;
                 for (; i + kLanes <= end; i += kLanes) {
-                    for (std::size_t k = 0; k < kLanes; ++k) {
-                        sum[k] += v[i + k];
-                        lo[k] = std::min(lo[k], v[i + k]);
-                        hi[k] = std::max(hi[k], v[i + k]);
-                    }
+                    Floats x;
+                    std::memcpy(&x, v + i, sizeof x);
+                    lane_sum += __builtin_convertvector(x, Doubles);
+                    lane_lo = x < lane_lo ? x : lane_lo;  // std::min(lo, x)
+                    lane_hi = lane_hi < x ? x : lane_hi;  // std::max(hi, x)
+                }
+                double sum[kLanes];
+                float lo[kLanes], hi[kLanes];
+                for (std::size_t k = 0; k < kLanes; ++k) {
+                    sum[k] = lane_sum[k];
+                    lo[k] = lane_lo[k];
+                    hi[k] = lane_hi[k];
                 }
                 for (std::size_t k = 0; i < end; ++i, ++k) {
                     sum[k] += v[i];
