@@ -26,6 +26,21 @@ endif()
 add_compile_options(-ffp-contract=off)
 # Warnings for our own targets only (dragonfire_layer), never a parent's.
 set(DRAGONFIRE_WARNINGS -Wall -Wextra)
+# Flags for files whose loops run the shared kernel bodies (the OpenMP backend,
+# the level-2 lattice). None changes a single result (no operation rounds
+# differently); they only let GCC vectorize those bodies: -fno-math-errno drops
+# the errno branch around sqrtf, -fno-trapping-math lets floorf become a vector
+# rounding instruction and selects be if-converted, and -fno-thread-jumps keeps
+# jump threading from turning the clamps' selects into branches (which blocks
+# if-conversion of df_fire_accept and the splat tone curve). -fno-thread-jumps
+# is GCC's alone (clang rejects it), so it is added only where the compiler
+# takes it.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-fno-thread-jumps DRAGONFIRE_HAS_FNO_THREAD_JUMPS)
+set(DRAGONFIRE_VECTORIZE_FLAGS -fno-math-errno -fno-trapping-math)
+if(DRAGONFIRE_HAS_FNO_THREAD_JUMPS)
+  list(APPEND DRAGONFIRE_VECTORIZE_FLAGS -fno-thread-jumps)
+endif()
 if(DRAGONFIRE_NATIVE)
   add_compile_options(-march=native)
 endif()

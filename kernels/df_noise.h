@@ -237,6 +237,17 @@ DF_INLINE void df_turbulence_octave(df_u32 key, float scale, float rate, float r
     df_noise_grad3_periodic(key, s / scale, df_noise_turns(theta) * (float)period, rate * t, period, out);
 }
 
+/* From one octave to the next: the weight's energy is counted, the scale
+ * halves, the turnover rate grows by 2^(2/3) and the weight falls by
+ * 2^(-1/3). Every sum of octaves walks them with this. */
+DF_INLINE void df_turbulence_next_octave(float* scale, float* rate, float* weight, float* energy)
+{
+    *energy = *energy + *weight * *weight;
+    *scale = 0.5f * *scale;
+    *rate = *rate * 1.587401052f;     /* 2^(2/3) */
+    *weight = *weight * 0.793700526f; /* 2^(-1/3) */
+}
+
 /* Level 2: displacement (m) in parametric space at height s along the arc (m),
  * angle theta (radians) and time t (s): out = (along the arc, around it, radial).
  * Octave i has scale scale_max / 2^i, amplitude ~ 2^(-i/3) ~ k^(-1/3) and
@@ -257,10 +268,7 @@ DF_INLINE void df_turbulence(const df_turbulence_params* p, df_u32 key, float ra
         out[0] = out[0] + weight * n[0];
         out[1] = out[1] + weight * n[1];
         out[2] = out[2] + weight * n[2];
-        energy = energy + weight * weight;
-        scale = 0.5f * scale;
-        rate = rate * 1.587401052f;     /* 2^(2/3) */
-        weight = weight * 0.793700526f; /* 2^(-1/3) */
+        df_turbulence_next_octave(&scale, &rate, &weight, &energy);
     }
     float gain = p->amplitude / (DF_GRAD3_NOISE_RMS * DF_SQRT(energy));
     out[0] = gain * out[0];

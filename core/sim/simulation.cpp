@@ -687,6 +687,65 @@ void Simulation::skeleton_lengths(double t)
     }
 }
 
+namespace {
+
+// Particles per chunk of the frame stats: few enough that every backend's
+// host threads share the chunks (OpenCL splits from 256 items on).
+constexpr std::size_t kStatsChunk = 1024;
+
+// One chunk's sum and bounds of each coordinate.
+struct CoordinateSums {
+    double sum[3];
+    float lo[3], hi[3];
+
+    // Of v[0, count) for axis `axis`: eight running sums and bounds, lane k
+    // taking v[k], v[k + 8], ..., then the lanes in order. The lanes are GCC
+    // vectors: written as loops over arrays, GCC left them scalar. Each lane
+    // does what std::min, std::max and += do, so the bits are the arrays'.
+    void add(int axis, const float* v, std::size_t count)
+    {
+        constexpr std::size_t kLanes = 8;
+        using Floats = float __attribute__((vector_size(kLanes * sizeof(float))));
+        using Doubles = double __attribute__((vector_size(kLanes * sizeof(double))));
+        Doubles lane_sum = {};
+        Floats lane_lo, lane_hi;
+        for (std::size_t k = 0; k < kLanes; ++k) {
+            lane_lo[k] = std::numeric_limits<float>::max();
+            lane_hi[k] = -std::numeric_limits<float>::max();
+        }
+        std::size_t i = 0;
+        for (; i + kLanes <= count; i += kLanes) {
+            Floats x;
+            std::memcpy(&x, v + i, sizeof x);
+            lane_sum += __builtin_convertvector(x, Doubles);
+            lane_lo = x < lane_lo ? x : lane_lo;  // std::min(lo, x)
+            lane_hi = lane_hi < x ? x : lane_hi;  // std::max(hi, x)
+        }
+        double lane_sums[kLanes];
+        float lows[kLanes], highs[kLanes];
+        for (std::size_t k = 0; k < kLanes; ++k) {
+            lane_sums[k] = lane_sum[k];
+            lows[k] = lane_lo[k];
+            highs[k] = lane_hi[k];
+        }
+        for (std::size_t k = 0; i < count; ++i, ++k) {
+            lane_sums[k] += v[i];
+            lows[k] = std::min(lows[k], v[i]);
+            highs[k] = std::max(highs[k], v[i]);
+        }
+        sum[axis] = 0.0;
+        lo[axis] = lows[0];
+        hi[axis] = highs[0];
+        for (std::size_t k = 0; k < kLanes; ++k) {
+            sum[axis] += lane_sums[k];
+            lo[axis] = std::min(lo[axis], lows[k]);
+            hi[axis] = std::max(hi[axis], highs[k]);
+        }
+    }
+};
+
+}  // namespace
+
 void Simulation::collect_stats(double t)
 {
     FrameStats& st = stats_;
@@ -705,71 +764,21 @@ void Simulation::collect_stats(double t)
     const std::size_t n = fire_.size();
     st.fire_particles = n;
     if (n == 0) return;
-    // Sums and bounds per chunk of kChunk particles, on the backend's threads,
-    // then the chunks' in chunk order: a fixed order whatever the split (the
-    // same bits on every backend and thread count). Within a chunk eight
-    // running sums and bounds per axis, lane k taking particles k, k + 8, ...:
-    // a vector's lanes, unlike one serial sum of doubles.
-    constexpr std::size_t kChunk = 1024, kLanes = 8;
-    struct Partial {
-        double sum[3];
-        float lo[3], hi[3];
-    };
-    std::vector<Partial> partials((n + kChunk - 1) / kChunk);
+    // Sums and bounds per chunk of kStatsChunk particles, on the backend's
+    // threads, then the chunks' in chunk order: a fixed order whatever the
+    // split (the same bits on every backend and thread count).
+    std::vector<CoordinateSums> partials((n + kStatsChunk - 1) / kStatsChunk);
     const float* coords[3] = {fire_.x.data(), fire_.y.data(), fire_.z.data()};
     backend_.for_each_block(partials.size(), [&](std::size_t first, std::size_t last) {
-        for (std::size_t c = first; c < last; ++c) {
-            const std::size_t begin = c * kChunk, end = std::min(n, begin + kChunk);
-            for (int axis = 0; axis < 3; ++axis) {
-                const float* v = coords[axis];
-                // The lanes as GCC vectors: written as loops over arrays GCC
-                // left them scalar. Each lane does what std::min / std::max
-                // and += do, so the bits are the arrays'.
-                using Floats = float __attribute__((vector_size(kLanes * sizeof(float))));
-                using Doubles = double __attribute__((vector_size(kLanes * sizeof(double))));
-                Doubles lane_sum = {};
-                Floats lane_lo, lane_hi;
-                for (std::size_t k = 0; k < kLanes; ++k) {
-                    lane_lo[k] = std::numeric_limits<float>::max();
-                    lane_hi[k] = -std::numeric_limits<float>::max();
-                }
-                std::size_t i = begin;
-                for (; i + kLanes <= end; i += kLanes) {
-                    Floats x;
-                    std::memcpy(&x, v + i, sizeof x);
-                    lane_sum += __builtin_convertvector(x, Doubles);
-                    lane_lo = x < lane_lo ? x : lane_lo;  // std::min(lo, x)
-                    lane_hi = lane_hi < x ? x : lane_hi;  // std::max(hi, x)
-                }
-                double sum[kLanes];
-                float lo[kLanes], hi[kLanes];
-                for (std::size_t k = 0; k < kLanes; ++k) {
-                    sum[k] = lane_sum[k];
-                    lo[k] = lane_lo[k];
-                    hi[k] = lane_hi[k];
-                }
-                for (std::size_t k = 0; i < end; ++i, ++k) {
-                    sum[k] += v[i];
-                    lo[k] = std::min(lo[k], v[i]);
-                    hi[k] = std::max(hi[k], v[i]);
-                }
-                Partial& part = partials[c];
-                part.sum[axis] = 0.0;
-                part.lo[axis] = lo[0];
-                part.hi[axis] = hi[0];
-                for (std::size_t k = 0; k < kLanes; ++k) {
-                    part.sum[axis] += sum[k];
-                    part.lo[axis] = std::min(part.lo[axis], lo[k]);
-                    part.hi[axis] = std::max(part.hi[axis], hi[k]);
-                }
-            }
-        }
+        for (std::size_t c = first; c < last; ++c)
+            for (int axis = 0; axis < 3; ++axis)
+                partials[c].add(axis, coords[axis] + c * kStatsChunk, std::min(kStatsChunk, n - c * kStatsChunk));
     });
     for (int axis = 0; axis < 3; ++axis) {
         double total = 0.0;
         st.fire_bbox_min[axis] = partials[0].lo[axis];
         st.fire_bbox_max[axis] = partials[0].hi[axis];
-        for (const Partial& part : partials) {
+        for (const CoordinateSums& part : partials) {
             total += part.sum[axis];
             st.fire_bbox_min[axis] = std::min(st.fire_bbox_min[axis], part.lo[axis]);
             st.fire_bbox_max[axis] = std::max(st.fire_bbox_max[axis], part.hi[axis]);

@@ -38,10 +38,7 @@ __attribute__((flatten)) void fill_turbulence_rows(const df_turbulence_params& p
                 for (int c = 0; c < 3; ++c) node[3 * j + c] = node[3 * j + c] + weight * n[c];
             }
         }
-        energy = energy + weight * weight;
-        scale = 0.5f * scale;
-        rate = rate * 1.587401052f;     /* 2^(2/3), as df_turbulence */
-        weight = weight * 0.793700526f; /* 2^(-1/3) */
+        df_turbulence_next_octave(&scale, &rate, &weight, &energy);
     }
     const float gain = p.amplitude / (DF_GRAD3_NOISE_RMS * DF_SQRT(energy));
     for (float* v = begin; v != lattice + 3 * last * std::size_t(row); ++v) *v = gain * *v;
