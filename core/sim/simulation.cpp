@@ -700,14 +700,17 @@ struct CoordinateSums {
 
     // Of v[0, count) for axis `axis`: eight running sums and bounds, lane k
     // taking v[k], v[k + 8], ..., then the lanes in order. The lanes are GCC
-    // vectors: written as loops over arrays, GCC left them scalar. Each lane
-    // does what std::min, std::max and += do, so the bits are the arrays'.
+    // vectors of 32 bytes, the sums two of four lanes each (a vector of 64
+    // bytes went through the stack where AVX2 is the widest): written as loops
+    // over arrays, GCC left them scalar. Each lane does what std::min,
+    // std::max and += do, so the bits are the arrays'.
     void add(int axis, const float* v, std::size_t count)
     {
         constexpr std::size_t kLanes = 8;
         using Floats = float __attribute__((vector_size(kLanes * sizeof(float))));
-        using Doubles = double __attribute__((vector_size(kLanes * sizeof(double))));
-        Doubles lane_sum = {};
+        using Floats4 = float __attribute__((vector_size(4 * sizeof(float))));
+        using Doubles4 = double __attribute__((vector_size(4 * sizeof(double))));
+        Doubles4 sum_low = {}, sum_high = {};  // lanes 0-3 and 4-7
         Floats lane_lo, lane_hi;
         for (std::size_t k = 0; k < kLanes; ++k) {
             lane_lo[k] = std::numeric_limits<float>::max();
@@ -717,14 +720,17 @@ struct CoordinateSums {
         for (; i + kLanes <= count; i += kLanes) {
             Floats x;
             std::memcpy(&x, v + i, sizeof x);
-            lane_sum += __builtin_convertvector(x, Doubles);
+            const Floats4 low = __builtin_shufflevector(x, x, 0, 1, 2, 3);
+            const Floats4 high = __builtin_shufflevector(x, x, 4, 5, 6, 7);
+            sum_low += __builtin_convertvector(low, Doubles4);
+            sum_high += __builtin_convertvector(high, Doubles4);
             lane_lo = x < lane_lo ? x : lane_lo;  // std::min(lo, x)
             lane_hi = lane_hi < x ? x : lane_hi;  // std::max(hi, x)
         }
         double lane_sums[kLanes];
         float lows[kLanes], highs[kLanes];
         for (std::size_t k = 0; k < kLanes; ++k) {
-            lane_sums[k] = lane_sum[k];
+            lane_sums[k] = k < 4 ? sum_low[k] : sum_high[k - 4];
             lows[k] = lane_lo[k];
             highs[k] = lane_hi[k];
         }
