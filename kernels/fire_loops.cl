@@ -21,6 +21,9 @@
 #ifndef DF_FIRE_GROUP
 #define DF_FIRE_GROUP 256
 #endif
+#ifndef DF_FIRE_LANES
+#define DF_FIRE_LANES 8
+#endif
 #ifndef DF_FIRE_FORM
 #define DF_FIRE_FORM 0u
 #endif
@@ -46,9 +49,11 @@ __kernel void df_fire_place_groups(__global const df_fire_spline* restrict splin
     const uint n = df_group_candidates(&sp, first);
     __global uchar* restrict flag = accepted + (size_t)g * DF_FIRE_GROUP;
     uint count = 0u;
-    /* 16 lanes, AVX-512's width: LLVM's own choice is 8, and these loops are
-     * mostly gathers, which 16 lanes do about 10 % faster on PoCL. */
-#pragma clang loop vectorize_width(16)
+    /* As many lanes as the device's float vectors hold (DF_FIRE_LANES, from
+     * the host): LLVM's own choice for these loops of table reads is
+     * narrower and slower. On AVX-512, 16 lanes ran about 10 % faster than 8;
+     * on AVX2, 16 lanes ran about 20 % slower. */
+#pragma clang loop vectorize_width(DF_FIRE_LANES)
     for (uint i = 0u; i < n; ++i) {
         float cx, u, cz, gas_age;
         const df_i32 ok = df_fire_place(tables, profiles, &sp, first + i, &cx, &u, &cz, &gas_age);
@@ -90,7 +95,7 @@ __kernel void df_fire_write_groups(__global const df_fire_spline* restrict splin
      * (coherent) or the candidate's. */
     const ulong high = (ulong)sp.spline_id << 32;
     const uint low0 = ((DF_FIRE_FORM & DF_FIRE_COHERENT) ? sp.first : 0u) + first;
-#pragma clang loop vectorize_width(16) /* as in df_fire_place_groups */
+#pragma clang loop vectorize_width(DF_FIRE_LANES) /* as in df_fire_place_groups */
     for (uint j = 0u; j < m; ++j) {
         const uint c = first + index[j];
         float cx, u, cz, gas_age, x, y, z, t, a, vx, vy, vz;

@@ -255,6 +255,7 @@ private:
     bool splat_tiles_ = true;
     // Fire by loops per candidate group (CPU devices) or by work-item per candidate (GPUs).
     bool fire_loops_ = true;
+    cl_uint fire_lanes_ = 8;  // fire_loops.cl's vector lanes
     // Kernels use the host's arrays in place (devices that share host memory).
     bool host_views_ = false;
 
@@ -322,6 +323,12 @@ OpenCLBackendImpl::OpenCLBackendImpl(const BackendOptions& options)
     fire_group_ = group_size_for(max_group);
     splat_tiles_ = !(device_.type & CL_DEVICE_TYPE_GPU);
     fire_loops_ = !(device_.type & CL_DEVICE_TYPE_GPU);
+    // fire_loops.cl's loops run as many lanes as the device's float vectors
+    // hold (8 with AVX2, 16 with AVX-512): 16 lanes on AVX2 ran slower.
+    cl_uint lanes = 0;
+    clGetDeviceInfo(device_.device, CL_DEVICE_NATIVE_VECTOR_WIDTH_FLOAT, sizeof lanes, &lanes, nullptr);
+    fire_lanes_ = std::clamp<cl_uint>(lanes, 4, 16);
+    while (fire_lanes_ & (fire_lanes_ - 1)) fire_lanes_ &= fire_lanes_ - 1;  // a power of two, as clang asks
     host_views_ = device_.unified_memory;
 
     integrate_program(0);  // fail early if the kernels do not build here
@@ -743,7 +750,8 @@ const OpenCLBackendImpl::FireLoopProgram& OpenCLBackendImpl::fire_loop_program(d
     if (it != fire_loop_programs_.end()) return it->second;
     FireLoopProgram p;
     p.program = build_embedded("fire_loops.cl", "-DDF_FIRE_GROUP=" + std::to_string(fire_group_) +
-                                                    " -DDF_FIRE_FORM=" + std::to_string(form) + "u");
+                                                    " -DDF_FIRE_FORM=" + std::to_string(form) + "u" +
+                                                    " -DDF_FIRE_LANES=" + std::to_string(fire_lanes_));
     p.place = kernel(p.program, "df_fire_place_groups");
     p.write = kernel(p.program, "df_fire_write_groups");
     return fire_loop_programs_.emplace(form, std::move(p)).first->second;
