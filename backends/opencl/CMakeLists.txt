@@ -24,7 +24,7 @@ add_custom_command(
   VERBATIM)
 
 dragonfire_layer(backend_opencl
-  SOURCES opencl_backend.cpp cl_api.cpp cl_devices.cpp ${_embedded}
+  SOURCES opencl_backend.cpp cl_api.cpp cl_devices.cpp host_threads.cpp ${_embedded}
   LAYERS sim
   LIBRARIES OpenCL::OpenCL Threads::Threads)
 # OpenCL 1.2 API only, so the same code runs on PoCL and on GPU drivers.

@@ -3,17 +3,17 @@
 #include "backends/opencl/cl_api.h"
 #include "backends/opencl/cl_devices.h"
 #include "backends/opencl/embedded_kernels.h"
+#include "backends/opencl/host_threads.h"
 #include "backends/splat_accumulate.h"
 #include "kernels/df_types.h"
 #include "kernels/df_integrate.h"
 #include "kernels/df_volume.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cstring>
-#include <exception>
 #include <functional>
 #include <map>
-#include <mutex>
 #include <string>
 #include <string_view>
 #include <thread>
@@ -297,6 +297,9 @@ private:
     std::size_t march_group_ = 64;
     DeviceArray march_fire_, march_soot_, march_bricks_, march_rgba_, march_passes_;
     std::vector<float> march_passes_host_;
+
+    // The host's share of a frame runs on these: the caller and one helper per further core.
+    HostThreads host_threads_{std::max(1u, std::thread::hardware_concurrency())};
 
     std::uint64_t transfer_bytes_ = 0;
     std::uint64_t allocations_ = 0;
@@ -807,35 +810,24 @@ void OpenCLBackendImpl::rasterize(const FireParticles& fire, const SmokeParticle
 
 // Host work -------------------------------------------------------------------
 
-// The host's share of a frame (shading the volume medium, smoke advection)
-// runs on the host's cores while the device waits for it: one block per
-// core, each on its own thread. Items are independent, so the bits are the
-// serial reference's.
+// The host's share of a frame (the lattice, frame stats, shading the volume
+// medium, smoke advection) runs on the host's cores while the device waits
+// for it: blocks of kItems handed to whichever thread is free, as the OpenMP
+// backend hands them out, on threads started once. Items are independent, so
+// the bits are the serial reference's.
 void OpenCLBackendImpl::for_each_block(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body)
 {
-    constexpr std::size_t kMinItems = 256;  // below this a thread costs more than it saves
-    const std::size_t cores = std::max(1u, std::thread::hardware_concurrency());
-    const std::size_t blocks = std::clamp<std::size_t>(n / kMinItems, 1, cores);
+    constexpr std::size_t kItems = 64;  // about 20 us of smoke advection each
+    const std::size_t blocks = (n + kItems - 1) / kItems;
     if (blocks <= 1) {
         if (n > 0) body(0, n);
         return;
     }
-    std::vector<std::thread> helpers;
-    helpers.reserve(blocks - 1);
-    std::exception_ptr failure;
-    std::mutex failure_lock;
-    const auto run = [&](std::size_t b) {
-        try {
-            body(n * b / blocks, n * (b + 1) / blocks);
-        } catch (...) {
-            const std::lock_guard<std::mutex> hold(failure_lock);
-            if (!failure) failure = std::current_exception();
-        }
-    };
-    for (std::size_t b = 1; b < blocks; ++b) helpers.emplace_back(run, b);
-    run(0);
-    for (std::thread& t : helpers) t.join();
-    if (failure) std::rethrow_exception(failure);
+    std::atomic<std::size_t> next{0};
+    host_threads_.run(std::min(blocks, host_threads_.threads()), [&](std::size_t) {
+        for (std::size_t b = next.fetch_add(1); b < blocks; b = next.fetch_add(1))
+            body(b * kItems, std::min(n, (b + 1) * kItems));
+    });
 }
 
 // Ray march -----------------------------------------------------------------
