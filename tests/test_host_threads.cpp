@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <chrono>
 #include <set>
 #include <stdexcept>
 #include <thread>
@@ -72,7 +73,33 @@ TEST(HostThreads, OneThreadRunsEverythingOnTheCaller)
     EXPECT_EQ(*ids.begin(), std::this_thread::get_id());
 }
 
-TEST(HostThreads, CallsFromTwoThreadsBothFinish)
+TEST(HostThreads, ASecondThreadsCallRunsOnItsOwnThreadWhileTheFirstRuns)
+{
+    HostThreads threads(2);
+    std::atomic<bool> first_running{false}, second_done{false};
+    std::vector<std::thread::id> second_ran(3);
+    std::thread::id second_caller;
+    std::thread second([&] {
+        while (!first_running.load()) std::this_thread::yield();
+        second_caller = std::this_thread::get_id();
+        threads.run(3, [&](std::size_t b) { second_ran[b] = std::this_thread::get_id(); });
+        second_done.store(true);
+    });
+    // The first call holds the helpers until the second call has finished
+    // (or 20 s have passed: a second call that waited for the first fails
+    // here instead of hanging).
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    threads.run(2, [&](std::size_t b) {
+        if (b != 0) return;
+        first_running.store(true);
+        while (!second_done.load() && std::chrono::steady_clock::now() < deadline) std::this_thread::yield();
+    });
+    EXPECT_TRUE(second_done.load()) << "the second call waited for the first";
+    second.join();
+    for (const std::thread::id& id : second_ran) EXPECT_EQ(id, second_caller);
+}
+
+TEST(HostThreads, ManyCallsFromTwoThreadsAllRun)
 {
     HostThreads threads(2);
     std::atomic<int> runs{0};
@@ -83,6 +110,21 @@ TEST(HostThreads, CallsFromTwoThreadsBothFinish)
     caller();
     other.join();
     EXPECT_EQ(runs.load(), 800);
+}
+
+TEST(HostThreads, TheCallersExceptionWinsAndExtraTasksRunOnTheCaller)
+{
+    HostThreads threads(2);
+    try {
+        threads.run(2, [](std::size_t b) { throw std::runtime_error(b == 0 ? "caller" : "helper"); });
+        FAIL() << "no exception";
+    } catch (const std::runtime_error& e) {
+        EXPECT_STREQ(e.what(), "caller");
+    }
+    std::vector<std::thread::id> ran(5);
+    threads.run(5, [&](std::size_t b) { ran[b] = std::this_thread::get_id(); });
+    for (std::size_t b = 2; b < 5; ++b) EXPECT_EQ(ran[b], std::this_thread::get_id()) << "task " << b;
+    EXPECT_NE(ran[1], std::this_thread::get_id());
 }
 
 }  // namespace

@@ -8,10 +8,17 @@ HostThreads::HostThreads(std::size_t threads)
 {
     const std::size_t helpers = threads > 1 ? threads - 1 : 0;
     helpers_.reserve(helpers);
-    for (std::size_t h = 0; h < helpers; ++h) helpers_.emplace_back([this, h] { serve(h); });
+    try {
+        for (std::size_t h = 0; h < helpers; ++h) helpers_.emplace_back([this, h] { serve(h); });
+    } catch (...) {
+        stop();  // the helpers already started, or std::thread's destructor terminates
+        throw;
+    }
 }
 
-HostThreads::~HostThreads()
+HostThreads::~HostThreads() { stop(); }
+
+void HostThreads::stop()
 {
     {
         const std::lock_guard<std::mutex> hold(lock_);
@@ -19,6 +26,7 @@ HostThreads::~HostThreads()
     }
     start_.notify_all();
     for (std::thread& t : helpers_) t.join();
+    helpers_.clear();
 }
 
 void HostThreads::run(std::size_t tasks, const std::function<void(std::size_t)>& task)
@@ -51,6 +59,7 @@ void HostThreads::run(std::size_t tasks, const std::function<void(std::size_t)>&
     std::unique_lock<std::mutex> hold(lock_);
     done_.wait(hold, [this] { return pending_ == 0; });
     task_ = nullptr;
+    tasks_ = 0;
     const std::exception_ptr failure = own ? own : failure_;
     hold.unlock();
     if (failure) std::rethrow_exception(failure);
@@ -59,7 +68,7 @@ void HostThreads::run(std::size_t tasks, const std::function<void(std::size_t)>&
 void HostThreads::serve(std::size_t helper)
 {
     const std::size_t b = helper + 1;
-    unsigned long seen = 0;
+    std::uint64_t seen = 0;
     std::unique_lock<std::mutex> hold(lock_);
     for (;;) {
         start_.wait(hold, [&] { return stopping_ || generation_ != seen; });

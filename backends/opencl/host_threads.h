@@ -7,6 +7,7 @@
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <exception>
 #include <functional>
 #include <mutex>
@@ -34,6 +35,7 @@ public:
 
 private:
     void serve(std::size_t helper);
+    void stop();  // ends and joins the helpers
 
     std::vector<std::thread> helpers_;
     std::atomic<bool> busy_{false};  // set by the call whose tasks the helpers run
@@ -42,7 +44,7 @@ private:
     const std::function<void(std::size_t)>* task_ = nullptr;
     std::size_t tasks_ = 0;
     std::size_t pending_ = 0;       // helpers' tasks not yet finished
-    unsigned long generation_ = 0;  // one per call, so a helper runs each call once
+    std::uint64_t generation_ = 0;  // one per call, so a helper runs each call once
     bool stopping_ = false;
     std::exception_ptr failure_;
 };
