@@ -26,11 +26,11 @@ public:
 
     std::size_t threads() const { return helpers_.size() + 1; }
 
-    // Runs task(0) .. task(tasks - 1), tasks <= threads(), task b on helper b
-    // (task 0 on the caller), and returns when all are done; an exception a
-    // task threw is rethrown here (the caller's own first). A call made while another is running
-    // (from a task, or from a second thread) runs its tasks in turn on its own
-    // thread instead of waiting.
+    // Runs task(0) .. task(tasks - 1) and returns when all are done: task b on
+    // helper b for 0 < b < threads(), the others on the caller. An exception a
+    // task threw is rethrown here (the caller's own first). A call made while
+    // another is running (from a task, or from a second thread) runs its
+    // tasks in turn on its own thread instead of waiting.
     void run(std::size_t tasks, const std::function<void(std::size_t)>& task);
 
 private:

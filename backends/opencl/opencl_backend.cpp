@@ -812,12 +812,12 @@ void OpenCLBackendImpl::rasterize(const FireParticles& fire, const SmokeParticle
 
 // The host's share of a frame (the lattice, frame stats, shading the volume
 // medium, smoke advection) runs on the host's cores while the device waits
-// for it: blocks of kItems handed to whichever thread is free, as the OpenMP
-// backend hands them out, on threads started once. Items are independent, so
-// the bits are the serial reference's.
+// for it: blocks of kHostBlockItems handed to whichever thread is free, as
+// the OpenMP backend hands them out, on threads started once. Items are
+// independent, so the bits are the serial reference's.
 void OpenCLBackendImpl::for_each_block(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body)
 {
-    constexpr std::size_t kItems = 64;  // about 20 us of smoke advection each
+    constexpr std::size_t kItems = kHostBlockItems;
     const std::size_t blocks = (n + kItems - 1) / kItems;
     if (blocks <= 1) {
         if (n > 0) body(0, n);

@@ -289,7 +289,7 @@ public:
 
     void for_each_block(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body) override
     {
-        constexpr std::size_t kItems = 64;  // about 20 us of smoke advection each
+        constexpr std::size_t kItems = kHostBlockItems;
         const std::ptrdiff_t blocks = static_cast<std::ptrdiff_t>((n + kItems - 1) / kItems);
 #pragma omp parallel for schedule(dynamic, 1) num_threads(threads_) if (blocks > 1)
         for (std::ptrdiff_t b = 0; b < blocks; ++b) {

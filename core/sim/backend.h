@@ -125,8 +125,10 @@ public:
 
     // Host work on independent items [0, n) (smoke puffs): body(begin, end) on
     // blocks of them that together cover [0, n) once. The serial reference
-    // runs one block; OpenMP spreads blocks over its threads. No item may read
-    // another's result, so every split gives the same bits.
+    // runs one block; OpenMP and OpenCL hand blocks of kHostBlockItems to
+    // whichever host thread is free. No item may read another's result, so
+    // every split gives the same bits.
+    static constexpr std::size_t kHostBlockItems = 64;  // about 20 us of smoke advection each
     virtual void for_each_block(std::size_t n, const std::function<void(std::size_t, std::size_t)>& body)
     {
         if (n > 0) body(0, n);
