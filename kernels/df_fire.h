@@ -60,36 +60,68 @@ DF_INLINE void df_fire_map(DF_GLOBAL_CONST float* tables, df_i32 table, float ra
     *age = tables[a + DF_T_AGE] * g + tables[b + DF_T_AGE] * f;
 }
 
-/* Maps a coherent particle: its centre on the smoothed centreline at arc
- * fraction cy, its offset (cx, cz) in the smoothed frame (m, k); temperature
- * and age from the table. The arc table and the frames start at
- * tables[table] and tables[frames] (offsets, as df_fire_map). */
+/* The table row below arc fraction cy; f gets the weight of the row above. */
+DF_INLINE df_i32 df_table_row(float cy, float* f)
+{
+    float s = cy * (float)(DF_TABLE_SIZE - 1);
+    df_i32 j = df_clampi((df_i32)s, 0, DF_TABLE_SIZE - 2);
+    *f = s - (float)j;
+    return j;
+}
+
+/* A coherent particle's place between two smoothed frames: rows holds frame
+ * rows j and j + 1 (2 * DF_FRAME_STRIDE floats), f is the weight of j + 1. Its
+ * centre is on the smoothed centreline at arc fraction cy, its offset (cx, cz)
+ * in the smoothed frame (m, k). It reads nothing else, so a backend may fetch
+ * the rows its own way. */
+DF_INLINE void df_fire_frame_blend(const float* rows, float f, float radius, float growth, float cx, float cy,
+                                   float cz, float* x, float* y, float* z)
+{
+    float g = 1.0f - f;
+    const float* ra = rows;
+    const float* rb = rows + DF_FRAME_STRIDE;
+    /* A jet widens along its arc (fire.spread_rate); growth 0 adds exactly 0. */
+    float r = radius + growth * cy;
+    float ox = r * cx, oz = r * cz;
+    float mx = ra[DF_F_MX] * g + rb[DF_F_MX] * f, my = ra[DF_F_MX + 1] * g + rb[DF_F_MX + 1] * f,
+          mz = ra[DF_F_MX + 2] * g + rb[DF_F_MX + 2] * f;
+    float kx = ra[DF_F_KX] * g + rb[DF_F_KX] * f, ky = ra[DF_F_KX + 1] * g + rb[DF_F_KX + 1] * f,
+          kz = ra[DF_F_KX + 2] * g + rb[DF_F_KX + 2] * f;
+    *x = (ra[DF_F_PX] * g + rb[DF_F_PX] * f) + ox * mx + oz * kx;
+    *y = (ra[DF_F_PX + 1] * g + rb[DF_F_PX + 1] * f) + ox * my + oz * ky;
+    *z = (ra[DF_F_PX + 2] * g + rb[DF_F_PX + 2] * f) + ox * mz + oz * kz;
+}
+
+/* Temperature and age between table rows j and j + 1: heat holds row j's
+ * temperature and age, then row j + 1's; f is the weight of j + 1. */
+DF_INLINE void df_fire_heat_blend(const float* heat, float f, float* temperature, float* age)
+{
+    float g = 1.0f - f;
+    *temperature = heat[0] * g + heat[2] * f;
+    *age = heat[1] * g + heat[3] * f;
+}
+
+/* Maps a coherent particle (df_fire_frame_blend, df_fire_heat_blend). The arc
+ * table and the frames start at tables[table] and tables[frames] (offsets, as
+ * df_fire_map). */
 DF_INLINE void df_fire_map_coherent(DF_GLOBAL_CONST float* tables, df_i32 table, df_i32 frames, float radius,
                                     float growth, float cx, float cy, float cz, float* x, float* y, float* z,
                                     float* temperature, float* age)
 {
-    float s = cy * (float)(DF_TABLE_SIZE - 1);
-    df_i32 j = df_clampi((df_i32)s, 0, DF_TABLE_SIZE - 2);
-    float f = s - (float)j;
-    float g = 1.0f - f;
+    float f;
+    df_i32 j = df_table_row(cy, &f);
     df_i32 a = frames + j * DF_FRAME_STRIDE;
-    df_i32 b = a + DF_FRAME_STRIDE;
-    /* A jet widens along its arc (fire.spread_rate); growth 0 adds exactly 0. */
-    float r = radius + growth * cy;
-    float ox = r * cx, oz = r * cz;
-    float mx = tables[a + DF_F_MX] * g + tables[b + DF_F_MX] * f,
-          my = tables[a + DF_F_MX + 1] * g + tables[b + DF_F_MX + 1] * f,
-          mz = tables[a + DF_F_MX + 2] * g + tables[b + DF_F_MX + 2] * f;
-    float kx = tables[a + DF_F_KX] * g + tables[b + DF_F_KX] * f,
-          ky = tables[a + DF_F_KX + 1] * g + tables[b + DF_F_KX + 1] * f,
-          kz = tables[a + DF_F_KX + 2] * g + tables[b + DF_F_KX + 2] * f;
-    *x = (tables[a + DF_F_PX] * g + tables[b + DF_F_PX] * f) + ox * mx + oz * kx;
-    *y = (tables[a + DF_F_PX + 1] * g + tables[b + DF_F_PX + 1] * f) + ox * my + oz * ky;
-    *z = (tables[a + DF_F_PX + 2] * g + tables[b + DF_F_PX + 2] * f) + ox * mz + oz * kz;
-    df_i32 ta = table + j * DF_TABLE_STRIDE;
-    df_i32 tb = ta + DF_TABLE_STRIDE;
-    *temperature = tables[ta + DF_T_TEMPERATURE] * g + tables[tb + DF_T_TEMPERATURE] * f;
-    *age = tables[ta + DF_T_AGE] * g + tables[tb + DF_T_AGE] * f;
+    float rows[2 * DF_FRAME_STRIDE];
+    DF_UNROLL
+    for (int k = 0; k < 2 * DF_FRAME_STRIDE; ++k) rows[k] = tables[a + k];
+    df_fire_frame_blend(rows, f, radius, growth, cx, cy, cz, x, y, z);
+    df_i32 ta = table + j * DF_TABLE_STRIDE + DF_T_TEMPERATURE;
+    float heat[4];
+    heat[0] = tables[ta];
+    heat[1] = tables[ta + 1];
+    heat[2] = tables[ta + DF_TABLE_STRIDE];
+    heat[3] = tables[ta + DF_TABLE_STRIDE + 1];
+    df_fire_heat_blend(heat, f, temperature, age);
 }
 
 /* Pseudo-angle of (x, z) in turns, in [0, 1): the diamond angle, which grows
@@ -105,15 +137,20 @@ DF_INLINE float df_diamond_turns(float x, float z)
     return turns < 0.0f ? turns + 1.0f : turns;
 }
 
-/* Level 2 (docs/model.md "Noise levels"): moves a coherent particle at arc
- * fraction u and (cx, cz) across a flame of local radius r (m) and arc length
- * `length` by the lattice's (along the arc, around, outward) displacement. */
-DF_INLINE void df_fire_turbulence(DF_GLOBAL_CONST float* lattice, df_i32 heights, df_i32 angles, float spacing,
-                                  float length, float r, float* cx, float* u, float* cz)
+/* Level 2 (docs/model.md "Noise levels") in two halves, which a backend may
+ * run apart: the lattice cell (df_turbulence_cell) that displaces a coherent
+ * particle at arc fraction u and (cx, cz) across a flame of arc length
+ * `length`, */
+DF_INLINE df_i32 df_fire_turbulence_cell(df_i32 heights, df_i32 angles, float spacing, float length, float cx,
+                                         float u, float cz, float* a, float* b)
+{
+    return df_turbulence_cell(heights, angles, spacing, u * length, DF_TWO_PI * df_diamond_turns(cx, cz), a, b);
+}
+/* and the move by the lattice's (along the arc, around, outward)
+ * displacement d across a flame of local radius r (m). */
+DF_INLINE void df_fire_turbulence_move(const float* d, float length, float r, float* cx, float* u, float* cz)
 {
     float x = *cx, z = *cz;
-    float d[3];
-    df_turbulence_lookup(lattice, heights, angles, spacing, *u * length, DF_TWO_PI * df_diamond_turns(x, z), d);
     /* (x, z) / rho is the outward unit vector and (-z, x) / rho the one around;
      * offsets are in units of r. Near the axis rho is held at 0.05, where the
      * directions stop meaning much and the step stays bounded. */
@@ -122,6 +159,15 @@ DF_INLINE void df_fire_turbulence(DF_GLOBAL_CONST float* lattice, df_i32 heights
     *cx = x + (d[2] * x - d[1] * z) * k;
     *cz = z + (d[2] * z + d[1] * x) * k;
     *u = df_clampf(*u + d[0] / df_maxf(length, 1e-6f), 0.0f, 1.0f);
+}
+
+/* Both halves at once. */
+DF_INLINE void df_fire_turbulence(DF_GLOBAL_CONST float* lattice, df_i32 heights, df_i32 angles, float spacing,
+                                  float length, float r, float* cx, float* u, float* cz)
+{
+    float d[3];
+    df_turbulence_lookup(lattice, heights, angles, spacing, *u * length, DF_TWO_PI * df_diamond_turns(*cx, *cz), d);
+    df_fire_turbulence_move(d, length, r, cx, u, cz);
 }
 
 /* The record's own lattice, or its previous frame's, applied to a particle. */

@@ -304,25 +304,52 @@ DF_INLINE void df_turbulence_node(const df_turbulence_params* p, df_u32 key, flo
     df_turbulence(p, key, radius, (float)i * spacing, (float)column * (DF_TWO_PI / (float)angles), t, out);
 }
 
-/* Bilinear lookup of a lattice at height s (clamped to it) and angle theta
- * (periodic). u and v are >= 0, so truncation is their floor. */
-DF_INLINE void df_turbulence_lookup(DF_GLOBAL_CONST float* lattice, df_i32 heights, df_i32 angles, float spacing,
-                                    float s, float theta, float* out)
+/* The lattice cell a lookup at height s (clamped to the lattice) and angle
+ * theta (periodic) blends: returns the first float of node (i0, j0), which
+ * node (i0, j0 + 1) follows, so six floats hold the cell's lower edge, and the
+ * six df_turbulence_row_above(angles) floats on its upper one. a and b get
+ * the weights along and around. u and v are >= 0, so truncation is their
+ * floor. */
+DF_INLINE df_i32 df_turbulence_cell(df_i32 heights, df_i32 angles, float spacing, float s, float theta, float* a,
+                                    float* b)
 {
     float u = df_clampf(s * (1.0f / spacing), 0.0f, (float)(heights - 1));
     float v = df_noise_turns(theta) * (float)angles;
     df_i32 i0 = df_clampi((df_i32)u, 0, heights - 2);
     df_i32 j0 = df_clampi((df_i32)v, 0, angles - 1);
-    float a = u - (float)i0, b = v - (float)j0;
-    /* Indices, not row pointers: GCC vectorizes indexed loads as gathers. */
-    df_i32 r0 = 3 * (i0 * (angles + 1) + j0);
-    df_i32 r1 = r0 + 3 * (angles + 1);
+    *a = u - (float)i0;
+    *b = v - (float)j0;
+    return 3 * (i0 * (angles + 1) + j0);
+}
+DF_INLINE df_i32 df_turbulence_row_above(df_i32 angles) { return 3 * (angles + 1); }
+
+/* The bilinear blend of a cell: lo and hi are the six floats of its lower and
+ * upper edge (df_turbulence_cell). It reads nothing else, so a backend may
+ * fetch the edges its own way. */
+DF_INLINE void df_turbulence_blend(const float* lo, const float* hi, float a, float b, float* out)
+{
     DF_UNROLL
     for (int c = 0; c < 3; ++c) {
-        float lo = lattice[r0 + c] + b * (lattice[r0 + 3 + c] - lattice[r0 + c]);
-        float hi = lattice[r1 + c] + b * (lattice[r1 + 3 + c] - lattice[r1 + c]);
-        out[c] = lo + a * (hi - lo);
+        float l = lo[c] + b * (lo[3 + c] - lo[c]);
+        float h = hi[c] + b * (hi[3 + c] - hi[c]);
+        out[c] = l + a * (h - l);
     }
+}
+
+/* Bilinear lookup of a lattice at height s and angle theta. */
+DF_INLINE void df_turbulence_lookup(DF_GLOBAL_CONST float* lattice, df_i32 heights, df_i32 angles, float spacing,
+                                    float s, float theta, float* out)
+{
+    float a, b;
+    df_i32 r0 = df_turbulence_cell(heights, angles, spacing, s, theta, &a, &b);
+    df_i32 r1 = r0 + df_turbulence_row_above(angles);
+    float lo[6], hi[6];
+    DF_UNROLL
+    for (int k = 0; k < 6; ++k) {
+        lo[k] = lattice[r0 + k];
+        hi[k] = lattice[r1 + k];
+    }
+    df_turbulence_blend(lo, hi, a, b, out);
 }
 
 #endif

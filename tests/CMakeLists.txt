@@ -19,6 +19,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_exr_passes.cpp
   test_fire.cpp
   test_frame_range.cpp
+  test_gather_rows.cpp
   test_host_threads.cpp
   test_hostile_scene.cpp
   test_image_codec_module.cpp

@@ -625,6 +625,19 @@ TEST_P(BackendEquivalence, TurbulentSpreadingFireMatchesSerial)
         backend_->generate_fire(request, got);
         ASSERT_GT(got.size(), 1000u);
         EXPECT_TRUE(fire_matches(got, sim.fire(), kExact)) << "frame " << n;
+        // The same records without velocities, and without level 2 too: each
+        // form of the coherent loops (the OpenMP backend compiles one per form).
+        for (df_u32 drop : {DF_FIRE_VELOCITY, DF_FIRE_VELOCITY | DF_FIRE_TURBULENCE, DF_FIRE_TURBULENCE}) {
+            std::vector<df_fire_spline> reduced(request.splines.begin(), request.splines.end());
+            for (df_fire_spline& r : reduced) r.flags &= ~drop;
+            FireRequest less = request;
+            less.splines = reduced;
+            FireParticles less_got, less_expected;
+            backend_->generate_fire(less, less_got);
+            reference_->generate_fire(less, less_expected);
+            ASSERT_GT(less_expected.size(), 1000u);
+            EXPECT_TRUE(fire_matches(less_got, less_expected, kExact)) << "frame " << n << ", flags dropped " << drop;
+        }
     }
     EXPECT_TRUE(plume_seen) << "the run should have a breakaway";
 }

@@ -1,5 +1,6 @@
 #include "backends/openmp/fire_chunks.h"
 
+#include "backends/openmp/gather_rows.h"
 #include "kernels/df_fire.h"
 
 #include <algorithm>
@@ -11,6 +12,18 @@ namespace {
 constexpr int kBlock = 256;
 static_assert(kFireChunk % kBlock == 0);
 
+
+// The output's columns from particle o on. `omp simd` already promises the
+// loops that write them no aliasing between iterations.
+struct FireColumns {
+    float *x, *y, *z, *temperature, *age, *vx, *vy, *vz;
+    std::uint64_t* id;
+};
+FireColumns columns_from(FireParticles& out, std::size_t o)
+{
+    return {out.x.data() + o,  out.y.data() + o,  out.z.data() + o,  out.temperature.data() + o, out.age.data() + o,
+            out.vx.data() + o, out.vy.data() + o, out.vz.data() + o, out.id.data() + o};
+}
 
 // Places candidates [c0, c0 + n) of one spline, n <= kBlock, into their accept
 // flags; returns how many are accepted. The spline's flags are fixed to
@@ -34,15 +47,207 @@ __attribute__((flatten)) std::size_t fire_place_block(const float* tables, const
     return static_cast<std::size_t>(count);
 }
 
+// Coherent particles in stages, on AVX2 CPUs without AVX-512. One `omp simd`
+// loop computes where each table lookup reads, gather_rows fetches those rows
+// (row loads and transposes, not gathers), and the next loop works on them.
+// The arithmetic is the shared kernels' (df_fire_turbulence_cell and _move,
+// df_turbulence_blend, df_fire_frame_blend, df_fire_heat_blend), in the order
+// df_fire_finish and df_fire_velocity apply it, so the bits are the same;
+// BackendEquivalence checks them against serial. A coherent particle reads
+// about 100 table floats, and Zen 3 gathers about one float a cycle.
+// AVX-512 builds keep the one-loop form: its 16-lane gathers ran the thesis
+// case at about 100 steps/s on an AVX-512 VM.
+#if defined(__AVX2__) && !defined(__AVX512F__)
+constexpr bool kStagedFire = true;
+#else
+constexpr bool kStagedFire = false;
+#endif
+
+// Particles a staged pass works on at once: its columns (about 150 floats a
+// particle, 20 KB) then stay in L1.
+constexpr int kLanes = 64;
+
+// Where map k of a coherent particle reads: k = 0 places it, k = 1 and 2 are
+// the velocity's maps on this frame and on the previous one (df_fire_velocity).
+struct MapSource {
+    df_i32 lattice, heights, angles;
+    float spacing, length, growth;
+    df_i32 table, frames;
+};
+
+// A staged pass's columns, [map][lane] or [map][float][lane].
+struct StagedColumns {
+    static constexpr int kEdge = gathered_width(6);
+    static constexpr int kRows = gathered_width(2 * DF_FRAME_STRIDE);
+    static constexpr int kHeat = gathered_width(2);
+    alignas(32) float cx[kLanes], cz[kLanes];
+    alignas(32) float u[3][kLanes];  // arc fraction before level 2
+    alignas(32) df_i32 lo_at[3][kLanes], hi_at[3][kLanes];
+    alignas(32) float a[3][kLanes], b[3][kLanes];
+    alignas(32) float lo[3][kEdge][kLanes], hi[3][kEdge][kLanes];
+    alignas(32) float mcx[3][kLanes], mu[3][kLanes], mcz[3][kLanes], f[3][kLanes];  // after level 2
+    alignas(32) df_i32 rows_at[3][kLanes], heat_at[2][kLanes];
+    alignas(32) float rows[3][kRows][kLanes];
+    alignas(32) float heat[2][kHeat][kLanes];
+};
+
+// Lane j's level-2 move for map k (df_fire_turbulence's second half). Its
+// arrays live here, not in the `omp simd` loop: GCC vectorizes a loop whose
+// body declares arrays only once they come from an inlined call.
+__attribute__((always_inline)) inline void staged_move(const StagedColumns& w, int k, int j, const MapSource& s,
+                                                       float radius, float* cx, float* u, float* cz)
+{
+    float lo[6], hi[6], d[3];
+#pragma GCC unroll 6
+    for (int c = 0; c < 6; ++c) {
+        lo[c] = w.lo[k][c][j];
+        hi[c] = w.hi[k][c][j];
+    }
+    df_turbulence_blend(lo, hi, w.a[k][j], w.b[k][j], d);
+    df_fire_turbulence_move(d, s.length, radius + s.growth * *u, cx, u, cz);
+}
+
+// Lane j's place from map k's fetched rows (df_fire_frame_blend).
+__attribute__((always_inline)) inline void staged_place(const StagedColumns& w, int k, int j, const MapSource& s,
+                                                        float radius, float* x, float* y, float* z)
+{
+    float rows[2 * DF_FRAME_STRIDE];
+#pragma GCC unroll 18
+    for (int c = 0; c < 2 * DF_FRAME_STRIDE; ++c) rows[c] = w.rows[k][c][j];
+    df_fire_frame_blend(rows, w.f[k][j], radius, s.growth, w.mcx[k][j], w.mu[k][j], w.mcz[k][j], x, y, z);
+}
+
+// Lane j's temperature and age (df_fire_heat_blend).
+__attribute__((always_inline)) inline void staged_heat(const StagedColumns& w, int j, float* temperature, float* age)
+{
+    const float heat[4] = {w.heat[0][0][j], w.heat[0][1][j], w.heat[1][0][j], w.heat[1][1][j]};
+    df_fire_heat_blend(heat, w.f[0][j], temperature, age);
+}
+
+// The accepted candidates c0 + index[j], j < m, of a coherent spline (flags
+// fixed to kFlags), written from particle o of `out` on, kLanes at a time.
+template <df_u32 kFlags>
+__attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t table_floats,
+                                                const float* profiles, const df_fire_spline& sp, df_u32 c0,
+                                                const df_u32* index, int m, FireParticles& out, std::size_t o)
+{
+    static_assert((kFlags & DF_FIRE_COHERENT) != 0);
+    constexpr bool kVelocity = (kFlags & DF_FIRE_VELOCITY) != 0;
+    constexpr bool kTurbulence = (kFlags & DF_FIRE_TURBULENCE) != 0;
+    constexpr int kMaps = kVelocity ? 3 : 1;
+    const MapSource now = {df_i32(sp.turb_offset), sp.turb_heights,         sp.turb_angles,
+                           sp.turb_spacing,        sp.length,               sp.growth,
+                           df_i32(sp.table_offset), df_i32(sp.frame_offset)};
+    const MapSource prev = {df_i32(sp.prev_turb_offset), sp.prev_turb_heights,         sp.prev_turb_angles,
+                            sp.prev_turb_spacing,        sp.prev_length,               sp.prev_growth,
+                            df_i32(sp.prev_table_offset), df_i32(sp.prev_frame_offset)};
+    const MapSource maps[3] = {now, now, prev};
+    const float radius = sp.radius;
+    const float inv_dt = 1.0f / sp.dt;
+    const std::uint64_t high = fire_particle_id(sp.spline_id, 0);
+    const df_u32 low0 = sp.first + c0;
+    alignas(64) StagedColumns w;  // 20 KB of stack
+
+    for (int g = 0; g < m; g += kLanes) {
+        const int lanes = std::min(kLanes, m - g);
+        const df_u32* at = index + g;
+        // 1. The place, the velocity maps' arc fractions, level 2's cells.
+#pragma omp simd
+        for (int j = 0; j < lanes; ++j) {
+            float cx, u, cz, gas_age;
+            df_fire_place(tables, profiles, &sp, c0 + at[j], &cx, &u, &cz, &gas_age);
+            w.cx[j] = cx;
+            w.cz[j] = cz;
+            w.u[0][j] = u;
+            if constexpr (kVelocity) {
+                w.u[1][j] = df_fire_arc_at_age(tables, df_i32(sp.map_offset), sp.age_lo, sp.age_scale,
+                                               gas_age + sp.aging * sp.dt);
+                w.u[2][j] = df_fire_arc_at_age(tables, df_i32(sp.prev_map_offset), sp.prev_age_lo,
+                                               sp.prev_age_scale, gas_age);
+            }
+            if constexpr (kTurbulence) {
+#pragma GCC unroll 3
+                for (int k = 0; k < kMaps; ++k) {
+                    const MapSource& s = maps[k];
+                    float a, b;
+                    const df_i32 lo =
+                        s.lattice + df_fire_turbulence_cell(s.heights, s.angles, s.spacing, s.length, cx, w.u[k][j],
+                                                            cz, &a, &b);
+                    w.lo_at[k][j] = lo;
+                    w.hi_at[k][j] = lo + df_turbulence_row_above(s.angles);
+                    w.a[k][j] = a;
+                    w.b[k][j] = b;
+                }
+            }
+        }
+        // 2. Level 2's moves, then where each map reads.
+        if constexpr (kTurbulence) {
+            for (int k = 0; k < kMaps; ++k) {
+                gather_rows<6>(tables, table_floats, w.lo_at[k], lanes, &w.lo[k][0][0], kLanes);
+                gather_rows<6>(tables, table_floats, w.hi_at[k], lanes, &w.hi[k][0][0], kLanes);
+            }
+        }
+#pragma omp simd
+        for (int j = 0; j < lanes; ++j) {
+#pragma GCC unroll 3
+            for (int k = 0; k < kMaps; ++k) {
+                const MapSource& s = maps[k];
+                float cx = w.cx[j], u = w.u[k][j], cz = w.cz[j];
+                if constexpr (kTurbulence) staged_move(w, k, j, s, radius, &cx, &u, &cz);
+                float f;
+                const df_i32 row = df_table_row(u, &f);
+                w.mcx[k][j] = cx;
+                w.mu[k][j] = u;
+                w.mcz[k][j] = cz;
+                w.f[k][j] = f;
+                w.rows_at[k][j] = s.frames + row * DF_FRAME_STRIDE;
+                if (k == 0) {
+                    w.heat_at[0][j] = s.table + row * DF_TABLE_STRIDE + DF_T_TEMPERATURE;
+                    w.heat_at[1][j] = w.heat_at[0][j] + DF_TABLE_STRIDE;
+                }
+            }
+        }
+        for (int k = 0; k < kMaps; ++k)
+            gather_rows<2 * DF_FRAME_STRIDE>(tables, table_floats, w.rows_at[k], lanes, &w.rows[k][0][0], kLanes);
+        gather_rows<2>(tables, table_floats, w.heat_at[0], lanes, &w.heat[0][0][0], kLanes);
+        gather_rows<2>(tables, table_floats, w.heat_at[1], lanes, &w.heat[1][0][0], kLanes);
+        // 3. The maps, the velocity and the id.
+        const FireColumns c = columns_from(out, o + static_cast<std::size_t>(g));
+#pragma omp simd
+        for (int j = 0; j < lanes; ++j) {
+            float px, py, pz;
+            staged_place(w, 0, j, maps[0], radius, &px, &py, &pz);
+            staged_heat(w, j, &c.temperature[j], &c.age[j]);
+            c.x[j] = px;
+            c.y[j] = py;
+            c.z[j] = pz;
+            if constexpr (kVelocity) {
+                float ax, ay, az, bx, by, bz;
+                staged_place(w, 1, j, maps[1], radius, &ax, &ay, &az);
+                staged_place(w, 2, j, maps[2], radius, &bx, &by, &bz);
+                c.vx[j] = (ax - bx) * inv_dt;
+                c.vy[j] = (ay - by) * inv_dt;
+                c.vz[j] = (az - bz) * inv_dt;
+            } else {
+                c.vx[j] = 0.0f;
+                c.vy[j] = 0.0f;
+                c.vz[j] = 0.0f;
+            }
+            c.id[j] = high | static_cast<df_u32>(low0 + at[j]);
+        }
+    }
+}
+
 // The accepted candidates of [c0, c0 + n), n <= kBlock, written from particle
 // o of `out` on: their indices compacted branchlessly from the flags, then
 // each placed again and mapped (with its velocity) in one `omp simd` loop that
 // works on accepted candidates only and stores contiguously. Returns the
 // particles written.
 template <df_u32 kFlags>
-__attribute__((flatten)) std::size_t fire_write_block(const float* tables, const float* profiles,
-                                                      const df_fire_spline& spline, df_u32 c0, int n,
-                                                      const std::uint8_t* accepted, FireParticles& out, std::size_t o)
+__attribute__((flatten)) std::size_t fire_write_block(const float* tables, std::size_t table_floats,
+                                                      const float* profiles, const df_fire_spline& spline, df_u32 c0,
+                                                      int n, const std::uint8_t* accepted, FireParticles& out,
+                                                      std::size_t o)
 {
     alignas(64) df_u32 index[kBlock];
     int m = 0;
@@ -52,15 +257,11 @@ __attribute__((flatten)) std::size_t fire_write_block(const float* tables, const
     }
     df_fire_spline sp = spline;
     sp.flags = kFlags;
-    float* __restrict x = out.x.data() + o;
-    float* __restrict y = out.y.data() + o;
-    float* __restrict z = out.z.data() + o;
-    float* __restrict t = out.temperature.data() + o;
-    float* __restrict a = out.age.data() + o;
-    float* __restrict vx = out.vx.data() + o;
-    float* __restrict vy = out.vy.data() + o;
-    float* __restrict vz = out.vz.data() + o;
-    std::uint64_t* __restrict id = out.id.data() + o;
+    if constexpr (kStagedFire && (kFlags & DF_FIRE_COHERENT) != 0) {
+        fire_write_staged<kFlags>(tables, table_floats, profiles, sp, c0, index, m, out, o);
+        return static_cast<std::size_t>(m);
+    }
+    const FireColumns col = columns_from(out, o);
     // The id's low half: the particle index (coherent) or the candidate's.
     const std::uint64_t high = fire_particle_id(sp.spline_id, 0);
     const df_u32 low0 = ((kFlags & DF_FIRE_COHERENT) != 0 ? sp.first : 0u) + c0;
@@ -69,8 +270,9 @@ __attribute__((flatten)) std::size_t fire_write_block(const float* tables, const
         const df_u32 c = c0 + index[j];
         float cx, u, cz, gas_age;
         df_fire_place(tables, profiles, &sp, c, &cx, &u, &cz, &gas_age);
-        df_fire_finish(tables, &sp, cx, u, cz, gas_age, &x[j], &y[j], &z[j], &t[j], &a[j], &vx[j], &vy[j], &vz[j]);
-        id[j] = high | static_cast<df_u32>(low0 + index[j]);
+        df_fire_finish(tables, &sp, cx, u, cz, gas_age, &col.x[j], &col.y[j], &col.z[j], &col.temperature[j],
+                       &col.age[j], &col.vx[j], &col.vy[j], &col.vz[j]);
+        col.id[j] = high | static_cast<df_u32>(low0 + index[j]);
     }
     return static_cast<std::size_t>(m);
 }
@@ -79,15 +281,16 @@ __attribute__((flatten)) std::size_t fire_write_block(const float* tables, const
 // (write false) or written from out[ch.offset] (write true). Returns the
 // accepted count.
 template <df_u32 kFlags>
-std::size_t fire_chunk_as(const float* tables, const float* profiles, const df_fire_spline& spline,
-                          const FireChunk& ch, std::uint8_t* flags, bool write, FireParticles& out)
+std::size_t fire_chunk_as(const float* tables, std::size_t table_floats, const float* profiles,
+                          const df_fire_spline& spline, const FireChunk& ch, std::uint8_t* flags, bool write,
+                          FireParticles& out)
 {
     std::size_t m = 0;
     for (std::uint32_t done = 0; done < ch.count; done += kBlock) {
         const int n = static_cast<int>(std::min<std::uint32_t>(kBlock, ch.count - done));
         const df_u32 c0 = ch.first + done;
         std::uint8_t* f = flags + ch.flags + done;
-        m += write ? fire_write_block<kFlags>(tables, profiles, spline, c0, n, f, out, ch.offset + m)
+        m += write ? fire_write_block<kFlags>(tables, table_floats, profiles, spline, c0, n, f, out, ch.offset + m)
                    : fire_place_block<kFlags>(tables, profiles, spline, c0, n, f);
     }
     return m;
@@ -95,19 +298,22 @@ std::size_t fire_chunk_as(const float* tables, const float* profiles, const df_f
 
 }  // namespace
 
-std::size_t fire_chunk(const float* tables, const float* profiles, const df_fire_spline& spline, const FireChunk& ch,
-                       std::uint8_t* flags, bool write, FireParticles& out)
+std::size_t fire_chunk(const float* tables, std::size_t table_floats, const float* profiles,
+                       const df_fire_spline& spline, const FireChunk& ch, std::uint8_t* flags, bool write,
+                       FireParticles& out)
 {
     constexpr df_u32 kTurbulent = DF_FIRE_COHERENT | DF_FIRE_VELOCITY | DF_FIRE_TURBULENCE;
+    constexpr df_u32 kVelocity = DF_FIRE_COHERENT | DF_FIRE_VELOCITY;
+    constexpr df_u32 kDisplaced = DF_FIRE_COHERENT | DF_FIRE_TURBULENCE;
+    const float* t = tables;
+    const std::size_t n = table_floats;
     switch (spline.flags & kTurbulent) {
-    case kTurbulent: return fire_chunk_as<kTurbulent>(tables, profiles, spline, ch, flags, write, out);
-    case DF_FIRE_COHERENT | DF_FIRE_VELOCITY:
-        return fire_chunk_as<DF_FIRE_COHERENT | DF_FIRE_VELOCITY>(tables, profiles, spline, ch, flags, write, out);
-    case DF_FIRE_COHERENT | DF_FIRE_TURBULENCE:
-        return fire_chunk_as<DF_FIRE_COHERENT | DF_FIRE_TURBULENCE>(tables, profiles, spline, ch, flags, write, out);
-    case DF_FIRE_COHERENT: return fire_chunk_as<DF_FIRE_COHERENT>(tables, profiles, spline, ch, flags, write, out);
-    case DF_FIRE_VELOCITY: return fire_chunk_as<DF_FIRE_VELOCITY>(tables, profiles, spline, ch, flags, write, out);
-    default: return fire_chunk_as<0u>(tables, profiles, spline, ch, flags, write, out);
+    case kTurbulent: return fire_chunk_as<kTurbulent>(t, n, profiles, spline, ch, flags, write, out);
+    case kVelocity: return fire_chunk_as<kVelocity>(t, n, profiles, spline, ch, flags, write, out);
+    case kDisplaced: return fire_chunk_as<kDisplaced>(t, n, profiles, spline, ch, flags, write, out);
+    case DF_FIRE_COHERENT: return fire_chunk_as<DF_FIRE_COHERENT>(t, n, profiles, spline, ch, flags, write, out);
+    case DF_FIRE_VELOCITY: return fire_chunk_as<DF_FIRE_VELOCITY>(t, n, profiles, spline, ch, flags, write, out);
+    default: return fire_chunk_as<0u>(t, n, profiles, spline, ch, flags, write, out);
     }
 }
 

@@ -31,8 +31,9 @@ struct FireChunk {
 
 // A whole chunk, block by block: its candidates placed into their accept
 // flags (write false; returns the accepted count) or its accepted particles
-// written from out[ch.offset] on (write true).
-std::size_t fire_chunk(const float* tables, const float* profiles, const df_fire_spline& spline, const FireChunk& ch,
-                       std::uint8_t* flags, bool write, FireParticles& out);
+// written from out[ch.offset] on (write true). tables holds table_floats.
+std::size_t fire_chunk(const float* tables, std::size_t table_floats, const float* profiles,
+                       const df_fire_spline& spline, const FireChunk& ch, std::uint8_t* flags, bool write,
+                       FireParticles& out);
 
 }  // namespace dragonfire::core

@@ -344,6 +344,7 @@ public:
         grow(accepted_, total);
         std::uint8_t* flags = accepted_.data();
         const float* tables = request.tables.data();
+        const std::size_t table_floats = request.tables.size();
         const float* profiles = request.profiles.data();
         const df_fire_spline* splines = request.splines.data();
         FireChunk* chunks = chunks_.data();
@@ -357,7 +358,8 @@ public:
         {
 #pragma omp for schedule(dynamic, 1)
             for (std::ptrdiff_t c = 0; c < nc; ++c)
-                chunks[c].accepted = fire_chunk(tables, profiles, splines[chunks[c].spline], chunks[c], flags, false, out);
+                chunks[c].accepted =
+                    fire_chunk(tables, table_floats, profiles, splines[chunks[c].spline], chunks[c], flags, false, out);
             // implicit barrier: every count is known
 #pragma omp single
             {
@@ -374,7 +376,7 @@ public:
             if (!failure) {  // the same for every thread, so all or none reach the loop
 #pragma omp for schedule(dynamic, 1) nowait
                 for (std::ptrdiff_t c = 0; c < nc; ++c)
-                    fire_chunk(tables, profiles, splines[chunks[c].spline], chunks[c], flags, true, out);
+                    fire_chunk(tables, table_floats, profiles, splines[chunks[c].spline], chunks[c], flags, true, out);
             }
         }
         if (failure) std::rethrow_exception(failure);
