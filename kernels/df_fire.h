@@ -186,13 +186,21 @@ DF_INLINE void df_fire_turbulence_prev(DF_GLOBAL_CONST float* tables, const df_f
 
 /* The arc fraction where the gas is `age` old, from the age map at
  * tables[map] (an offset, as df_fire_map); ages outside the spline clamp to
- * its base or tip. */
-DF_INLINE float df_fire_arc_at_age(DF_GLOBAL_CONST float* tables, df_i32 map, float lo, float scale, float age)
+ * its base or tip. df_age_row gives the entry below the age (f: the weight of
+ * the one above), df_arc_between blends the two entries. */
+DF_INLINE df_i32 df_age_row(float lo, float scale, float age, float* f)
 {
     float s = df_clampf((age - lo) * scale, 0.0f, (float)(DF_AGE_MAP_SIZE - 1));
     df_i32 j = df_clampi((df_i32)s, 0, DF_AGE_MAP_SIZE - 2);
-    float f = s - (float)j;
-    return tables[map + j] * (1.0f - f) + tables[map + j + 1] * f;
+    *f = s - (float)j;
+    return j;
+}
+DF_INLINE float df_arc_between(float u0, float u1, float f) { return u0 * (1.0f - f) + u1 * f; }
+DF_INLINE float df_fire_arc_at_age(DF_GLOBAL_CONST float* tables, df_i32 map, float lo, float scale, float age)
+{
+    float f;
+    df_i32 j = df_age_row(lo, scale, age, &f);
+    return df_arc_between(tables[map + j], tables[map + j + 1], f);
 }
 
 /* Velocity (m/s) of a particle at (cx, cz) across the flame in gas of age
@@ -236,6 +244,17 @@ DF_INLINE void df_fire_velocity(DF_GLOBAL_CONST float* tables, const df_fire_spl
     *vz = (az - pz) * inv;
 }
 
+/* Coherent particle i's fixed place across the flame (cx, cz), hashed from
+ * its index, and the age of its gas now, aged from its birth. */
+DF_INLINE void df_fire_seat(const df_fire_spline* sp, df_u32 i, float* cx, float* cz, float* gas_age)
+{
+    df_u32 h = df_mix(sp->key, sp->first + i);
+    *cx = 2.0f * df_uniform(h) - 1.0f;
+    *cz = 2.0f * df_uniform(df_hash(h ^ 0xb5297a4du)) - 1.0f;
+    float tau = sp->tau_first - (float)i * sp->birth_interval;
+    *gas_age = sp->start_age + sp->aging * tau;
+}
+
 /* A particle in two halves, so a backend can drop the rejected ones before
  * the costly part. The place: where the particle sits in the profile cube
  * (cx, cz across, u the arc fraction) and the gas age its velocity reads;
@@ -245,11 +264,7 @@ DF_INLINE df_i32 df_fire_place(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST fl
                                const df_fire_spline* sp, df_u32 i, float* cx, float* u, float* cz, float* gas_age)
 {
     if (sp->flags & DF_FIRE_COHERENT) {
-        df_u32 h = df_mix(sp->key, sp->first + i);
-        *cx = 2.0f * df_uniform(h) - 1.0f;
-        *cz = 2.0f * df_uniform(df_hash(h ^ 0xb5297a4du)) - 1.0f;
-        float tau = sp->tau_first - (float)i * sp->birth_interval;
-        *gas_age = sp->start_age + sp->aging * tau;
+        df_fire_seat(sp, i, cx, cz, gas_age);
         *u = df_fire_arc_at_age(tables, (df_i32)sp->map_offset, sp->age_lo, sp->age_scale, *gas_age);
     } else {
         df_fire_candidate_point(sp->key, i, cx, u, cz);
@@ -317,10 +332,7 @@ DF_INLINE void df_fire_particle_velocity(DF_GLOBAL_CONST float* tables, const df
 {
     float cx, cy, cz, age;
     if (sp->flags & DF_FIRE_COHERENT) {
-        df_u32 h = df_mix(sp->key, sp->first + i);
-        cx = 2.0f * df_uniform(h) - 1.0f;
-        cz = 2.0f * df_uniform(df_hash(h ^ 0xb5297a4du)) - 1.0f;
-        age = sp->start_age + sp->aging * (sp->tau_first - (float)i * sp->birth_interval);
+        df_fire_seat(sp, i, &cx, &cz, &age);
     } else {
         df_fire_candidate_point(sp->key, i, &cx, &cy, &cz);
         DF_GLOBAL_CONST float* table = tables + sp->table_offset;

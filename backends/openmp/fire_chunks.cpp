@@ -4,6 +4,7 @@
 #include "kernels/df_fire.h"
 
 #include <algorithm>
+#include <type_traits>
 
 namespace dragonfire::core {
 namespace {
@@ -25,31 +26,10 @@ FireColumns columns_from(FireParticles& out, std::size_t o)
             out.vx.data() + o, out.vy.data() + o, out.vz.data() + o, out.id.data() + o};
 }
 
-// Places candidates [c0, c0 + n) of one spline, n <= kBlock, into their accept
-// flags; returns how many are accepted. The spline's flags are fixed to
-// kFlags, so each form compiles to a loop with only its arithmetic (as
-// add_wind does with types). Flattened, so the shared bodies are always inlined.
-template <df_u32 kFlags>
-__attribute__((flatten)) std::size_t fire_place_block(const float* tables, const float* profiles,
-                                                      const df_fire_spline& spline, df_u32 c0, int n,
-                                                      std::uint8_t* __restrict accepted)
-{
-    df_fire_spline sp = spline;  // a local copy: its fields become loop invariants
-    sp.flags = kFlags;
-    df_i32 count = 0;
-#pragma omp simd reduction(+ : count)
-    for (int i = 0; i < n; ++i) {
-        float cx, u, cz, gas_age;
-        const df_i32 ok = df_fire_place(tables, profiles, &sp, c0 + static_cast<df_u32>(i), &cx, &u, &cz, &gas_age);
-        accepted[i] = static_cast<std::uint8_t>(ok);
-        count += ok;
-    }
-    return static_cast<std::size_t>(count);
-}
-
 // Coherent particles in stages, on AVX2 CPUs without AVX-512. One `omp simd`
 // loop computes where each table lookup reads, gather_rows fetches those rows
-// (row loads and transposes, not gathers), and the next loop works on them.
+// (row loads and transposes, not gathers; runs of 2 floats are still
+// gathered, which is faster for them), and the next loop works on them.
 // The arithmetic is the shared kernels' (df_fire_turbulence_cell and _move,
 // df_turbulence_blend, df_fire_frame_blend, df_fire_heat_blend), in the order
 // df_fire_finish and df_fire_velocity apply it, so the bits are the same;
@@ -63,8 +43,56 @@ constexpr bool kStagedFire = true;
 constexpr bool kStagedFire = false;
 #endif
 
-// Particles a staged pass works on at once: its columns (about 150 floats a
-// particle, 20 KB) then stay in L1.
+// Places candidates [c0, c0 + n) of one spline, n <= kBlock, into their accept
+// flags; returns how many are accepted. The spline's flags are fixed to
+// kFlags, so each form compiles to a loop with only its arithmetic (as
+// add_wind does with types). Flattened, so the shared bodies are always inlined.
+template <df_u32 kFlags>
+__attribute__((flatten)) std::size_t fire_place_block(const float* tables, const float* profiles,
+                                                      const df_fire_spline& spline, df_u32 c0, int n,
+                                                      std::uint8_t* __restrict accepted)
+{
+    df_fire_spline sp = spline;  // a local copy: its fields become loop invariants
+    sp.flags = kFlags;
+    df_i32 count = 0;
+    if constexpr (kStagedFire && (kFlags & DF_FIRE_COHERENT) != 0) {
+        // A coherent particle's gas age is monotonic in its index, so its
+        // age-map row is too: when the block's first and last candidates
+        // share a row (most blocks: a row spans thousands), every candidate
+        // blends that row's two entries, read once instead of gathered.
+        float f, x, z, first_age, last_age;
+        df_fire_seat(&sp, c0, &x, &z, &first_age);
+        df_fire_seat(&sp, c0 + static_cast<df_u32>(n - 1), &x, &z, &last_age);
+        const df_i32 row = df_age_row(sp.age_lo, sp.age_scale, first_age, &f);
+        if (row == df_age_row(sp.age_lo, sp.age_scale, last_age, &f)) {
+            const float u0 = tables[df_i32(sp.map_offset) + row];
+            const float u1 = tables[df_i32(sp.map_offset) + row + 1];
+            const float* profile = profiles + sp.profile_offset;
+#pragma omp simd reduction(+ : count)
+            for (int i = 0; i < n; ++i) {
+                float cx, cz, gas_age, fi;
+                df_fire_seat(&sp, c0 + static_cast<df_u32>(i), &cx, &cz, &gas_age);
+                df_age_row(sp.age_lo, sp.age_scale, gas_age, &fi);
+                const df_i32 ok = df_fire_accept(profile, sp.profile_size, cx, df_arc_between(u0, u1, fi), cz);
+                accepted[i] = static_cast<std::uint8_t>(ok);
+                count += ok;
+            }
+            return static_cast<std::size_t>(count);
+        }
+    }
+#pragma omp simd reduction(+ : count)
+    for (int i = 0; i < n; ++i) {
+        float cx, u, cz, gas_age;
+        const df_i32 ok = df_fire_place(tables, profiles, &sp, c0 + static_cast<df_u32>(i), &cx, &u, &cz, &gas_age);
+        accepted[i] = static_cast<std::uint8_t>(ok);
+        count += ok;
+    }
+    return static_cast<std::size_t>(count);
+}
+
+
+// Particles a staged pass works on at once. Its columns take about 140
+// floats a particle (36 KB); 64 ran a little faster than 32.
 constexpr int kLanes = 64;
 
 // Where map k of a coherent particle reads: k = 0 places it, k = 1 and 2 are
@@ -75,20 +103,25 @@ struct MapSource {
     df_i32 table, frames;
 };
 
+// The age map that map k's arc fraction comes from (df_fire_velocity).
+struct AgeSource {
+    df_i32 map;
+    float lo, scale;
+    bool ahead;  // the age the gas reaches over the frame, not its own
+};
+
 // A staged pass's columns, [map][lane] or [map][float][lane].
 struct StagedColumns {
     static constexpr int kEdge = gathered_width(6);
     static constexpr int kRows = gathered_width(2 * DF_FRAME_STRIDE);
-    static constexpr int kHeat = gathered_width(2);
     alignas(32) float cx[kLanes], cz[kLanes];
     alignas(32) float u[3][kLanes];  // arc fraction before level 2
     alignas(32) df_i32 lo_at[3][kLanes], hi_at[3][kLanes];
     alignas(32) float a[3][kLanes], b[3][kLanes];
     alignas(32) float lo[3][kEdge][kLanes], hi[3][kEdge][kLanes];
     alignas(32) float mcx[3][kLanes], mu[3][kLanes], mcz[3][kLanes], f[3][kLanes];  // after level 2
-    alignas(32) df_i32 rows_at[3][kLanes], heat_at[2][kLanes];
+    alignas(32) df_i32 rows_at[3][kLanes], heat_at[kLanes];
     alignas(32) float rows[3][kRows][kLanes];
-    alignas(32) float heat[2][kHeat][kLanes];
 };
 
 // Lane j's level-2 move for map k (df_fire_turbulence's second half). Its
@@ -117,10 +150,13 @@ __attribute__((always_inline)) inline void staged_place(const StagedColumns& w, 
     df_fire_frame_blend(rows, w.f[k][j], radius, s.growth, w.mcx[k][j], w.mu[k][j], w.mcz[k][j], x, y, z);
 }
 
-// Lane j's temperature and age (df_fire_heat_blend).
-__attribute__((always_inline)) inline void staged_heat(const StagedColumns& w, int j, float* temperature, float* age)
+// Lane j's temperature and age (df_fire_heat_blend), read straight from the
+// table: runs of 2 floats gather faster than gather_rows fetches them.
+__attribute__((always_inline)) inline void staged_heat(const float* tables, const StagedColumns& w, int j,
+                                                       float* temperature, float* age)
 {
-    const float heat[4] = {w.heat[0][0][j], w.heat[0][1][j], w.heat[1][0][j], w.heat[1][1][j]};
+    const df_i32 at = w.heat_at[j];
+    const float heat[4] = {tables[at], tables[at + 1], tables[at + DF_TABLE_STRIDE], tables[at + DF_TABLE_STRIDE + 1]};
     df_fire_heat_blend(heat, w.f[0][j], temperature, age);
 }
 
@@ -142,6 +178,13 @@ __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t
                             sp.prev_turb_spacing,        sp.prev_length,               sp.prev_growth,
                             df_i32(sp.prev_table_offset), df_i32(sp.prev_frame_offset)};
     const MapSource maps[3] = {now, now, prev};
+    // Each map's age map, and whether it reads the age the gas reaches over
+    // the frame (the velocity's this-frame map) or the particle's own.
+    const AgeSource ages[3] = {{df_i32(sp.map_offset), sp.age_lo, sp.age_scale, false},
+                               {df_i32(sp.map_offset), sp.age_lo, sp.age_scale, true},
+                               {df_i32(sp.prev_map_offset), sp.prev_age_lo, sp.prev_age_scale, false}};
+    df_i32 row[3];
+    float arc0[3], arc1[3];
     const float radius = sp.radius;
     const float inv_dt = 1.0f / sp.dt;
     const std::uint64_t high = fire_particle_id(sp.spline_id, 0);
@@ -152,34 +195,57 @@ __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t
         const int lanes = std::min(kLanes, m - g);
         const df_u32* at = index + g;
         // 1. The place, the velocity maps' arc fractions, level 2's cells.
+        // Gas age is monotonic in the particle index (fire_place_block), so
+        // when the group's first and last particles share each map's age-map
+        // row, its two entries are read once instead of gathered.
+        float f, x, z, first, last;
+        df_fire_seat(&sp, c0 + at[0], &x, &z, &first);
+        df_fire_seat(&sp, c0 + at[lanes - 1], &x, &z, &last);
+        bool same_rows = true;
+        for (int k = 0; k < kMaps; ++k) {
+            const AgeSource& s = ages[k];
+            row[k] = df_age_row(s.lo, s.scale, s.ahead ? first + sp.aging * sp.dt : first, &f);
+            same_rows = same_rows && row[k] == df_age_row(s.lo, s.scale, s.ahead ? last + sp.aging * sp.dt : last, &f);
+            arc0[k] = tables[s.map + row[k]];
+            arc1[k] = tables[s.map + row[k] + 1];
+        }
+        auto place = [&](auto shared_rows) {
 #pragma omp simd
-        for (int j = 0; j < lanes; ++j) {
-            float cx, u, cz, gas_age;
-            df_fire_place(tables, profiles, &sp, c0 + at[j], &cx, &u, &cz, &gas_age);
-            w.cx[j] = cx;
-            w.cz[j] = cz;
-            w.u[0][j] = u;
-            if constexpr (kVelocity) {
-                w.u[1][j] = df_fire_arc_at_age(tables, df_i32(sp.map_offset), sp.age_lo, sp.age_scale,
-                                               gas_age + sp.aging * sp.dt);
-                w.u[2][j] = df_fire_arc_at_age(tables, df_i32(sp.prev_map_offset), sp.prev_age_lo,
-                                               sp.prev_age_scale, gas_age);
-            }
-            if constexpr (kTurbulence) {
+            for (int j = 0; j < lanes; ++j) {
+                float cx, cz, gas_age;
+                df_fire_seat(&sp, c0 + at[j], &cx, &cz, &gas_age);
+                w.cx[j] = cx;
+                w.cz[j] = cz;
 #pragma GCC unroll 3
                 for (int k = 0; k < kMaps; ++k) {
-                    const MapSource& s = maps[k];
-                    float a, b;
-                    const df_i32 lo =
-                        s.lattice + df_fire_turbulence_cell(s.heights, s.angles, s.spacing, s.length, cx, w.u[k][j],
-                                                            cz, &a, &b);
-                    w.lo_at[k][j] = lo;
-                    w.hi_at[k][j] = lo + df_turbulence_row_above(s.angles);
-                    w.a[k][j] = a;
-                    w.b[k][j] = b;
+                    const AgeSource& s = ages[k];
+                    const float age = s.ahead ? gas_age + sp.aging * sp.dt : gas_age;
+                    float u;
+                    if constexpr (decltype(shared_rows)::value) {
+                        float f;
+                        df_age_row(s.lo, s.scale, age, &f);
+                        u = df_arc_between(arc0[k], arc1[k], f);
+                    } else {
+                        u = df_fire_arc_at_age(tables, s.map, s.lo, s.scale, age);
+                    }
+                    w.u[k][j] = u;
+                    if constexpr (kTurbulence) {
+                        const MapSource& m = maps[k];
+                        float a, b;
+                        const df_i32 lo = m.lattice + df_fire_turbulence_cell(m.heights, m.angles, m.spacing,
+                                                                              m.length, cx, u, cz, &a, &b);
+                        w.lo_at[k][j] = lo;
+                        w.hi_at[k][j] = lo + df_turbulence_row_above(m.angles);
+                        w.a[k][j] = a;
+                        w.b[k][j] = b;
+                    }
                 }
             }
-        }
+        };
+        if (same_rows)
+            place(std::true_type{});
+        else
+            place(std::false_type{});
         // 2. Level 2's moves, then where each map reads.
         if constexpr (kTurbulence) {
             for (int k = 0; k < kMaps; ++k) {
@@ -201,23 +267,18 @@ __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t
                 w.mcz[k][j] = cz;
                 w.f[k][j] = f;
                 w.rows_at[k][j] = s.frames + row * DF_FRAME_STRIDE;
-                if (k == 0) {
-                    w.heat_at[0][j] = s.table + row * DF_TABLE_STRIDE + DF_T_TEMPERATURE;
-                    w.heat_at[1][j] = w.heat_at[0][j] + DF_TABLE_STRIDE;
-                }
+                if (k == 0) w.heat_at[j] = s.table + row * DF_TABLE_STRIDE + DF_T_TEMPERATURE;
             }
         }
         for (int k = 0; k < kMaps; ++k)
             gather_rows<2 * DF_FRAME_STRIDE>(tables, table_floats, w.rows_at[k], lanes, &w.rows[k][0][0], kLanes);
-        gather_rows<2>(tables, table_floats, w.heat_at[0], lanes, &w.heat[0][0][0], kLanes);
-        gather_rows<2>(tables, table_floats, w.heat_at[1], lanes, &w.heat[1][0][0], kLanes);
         // 3. The maps, the velocity and the id.
         const FireColumns c = columns_from(out, o + static_cast<std::size_t>(g));
 #pragma omp simd
         for (int j = 0; j < lanes; ++j) {
             float px, py, pz;
             staged_place(w, 0, j, maps[0], radius, &px, &py, &pz);
-            staged_heat(w, j, &c.temperature[j], &c.age[j]);
+            staged_heat(tables, w, j, &c.temperature[j], &c.age[j]);
             c.x[j] = px;
             c.y[j] = py;
             c.z[j] = pz;
