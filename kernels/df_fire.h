@@ -115,12 +115,12 @@ DF_INLINE void df_fire_map_coherent(DF_GLOBAL_CONST float* tables, df_i32 table,
     DF_UNROLL
     for (int k = 0; k < 2 * DF_FRAME_STRIDE; ++k) rows[k] = tables[a + k];
     df_fire_frame_blend(rows, f, radius, growth, cx, cy, cz, x, y, z);
-    df_i32 ta = table + j * DF_TABLE_STRIDE + DF_T_TEMPERATURE;
+    df_i32 ta = table + j * DF_TABLE_STRIDE;
     float heat[4];
-    heat[0] = tables[ta];
-    heat[1] = tables[ta + 1];
-    heat[2] = tables[ta + DF_TABLE_STRIDE];
-    heat[3] = tables[ta + DF_TABLE_STRIDE + 1];
+    heat[0] = tables[ta + DF_T_TEMPERATURE];
+    heat[1] = tables[ta + DF_T_AGE];
+    heat[2] = tables[ta + DF_TABLE_STRIDE + DF_T_TEMPERATURE];
+    heat[3] = tables[ta + DF_TABLE_STRIDE + DF_T_AGE];
     df_fire_heat_blend(heat, f, temperature, age);
 }
 

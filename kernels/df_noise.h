@@ -305,11 +305,11 @@ DF_INLINE void df_turbulence_node(const df_turbulence_params* p, df_u32 key, flo
 }
 
 /* The lattice cell a lookup at height s (clamped to the lattice) and angle
- * theta (periodic) blends: returns the first float of node (i0, j0), which
- * node (i0, j0 + 1) follows, so six floats hold the cell's lower edge, and the
- * six df_turbulence_row_above(angles) floats on its upper one. a and b get
- * the weights along and around. u and v are >= 0, so truncation is their
- * floor. */
+ * theta (periodic) blends. Returns the offset, from the lattice's first float,
+ * of node (i0, j0); node (i0, j0 + 1) follows it, so those six floats are the
+ * cell's lower edge, and the six that start df_turbulence_row_above(angles)
+ * floats later are its upper edge. a and b get the weights along and around.
+ * u and v are >= 0, so truncation is their floor. */
 DF_INLINE df_i32 df_turbulence_cell(df_i32 heights, df_i32 angles, float spacing, float s, float theta, float* a,
                                     float* b)
 {

@@ -586,6 +586,14 @@ TEST_P(BackendEquivalence, MovingFireMatchesSerial)
             EXPECT_TRUE(fire_matches(got, expected, kExact));
             const bool moving = std::any_of(expected.vy.begin(), expected.vy.end(), [](float v) { return v > 0.1f; });
             EXPECT_TRUE(moving) << "the particles should rise";
+            if (coherent) continue;
+            // Level 2 moves coherent particles only: a redrawn record that
+            // carries its flag keeps its velocities.
+            FireInput flagged = in;
+            for (df_fire_spline& sp : flagged.splines) sp.flags |= DF_FIRE_TURBULENCE;
+            FireParticles flagged_got;
+            backend_->generate_fire(flagged.request(), flagged_got);
+            EXPECT_TRUE(fire_matches(flagged_got, expected, kExact)) << "redrawn, with the level-2 flag";
         }
     }
 }
@@ -819,6 +827,36 @@ TEST(OpenMPDeterminism, ThreadCountsGiveIdenticalResults)
         EXPECT_TRUE(fire_matches(particles, first_fire, kExact));
         EXPECT_TRUE(fire_matches(coherent, first_coherent, kExact));
         EXPECT_TRUE(images_match(image, first_image, kExactImage));
+    }
+}
+
+// A coherent request whose level-2 lattice cannot hold its cells is refused,
+// naming the record, before any cell is read.
+TEST(OpenMPRequests, ALatticeOutsideTheTablesIsAnError)
+{
+    const std::vector<std::string> names = available_backends();
+    if (std::find(names.begin(), names.end(), "openmp") == names.end())
+        GTEST_SKIP() << "the openmp backend is not compiled into this build";
+    const std::unique_ptr<Backend> omp = make_backend("openmp", BackendOptions{});
+    const FireInput moving = fire_input_moving(0, true);
+    for (int bad = 0; bad < 3; ++bad) {
+        FireInput in = moving;
+        df_fire_spline& sp = in.splines[0];
+        sp.flags |= DF_FIRE_TURBULENCE;
+        sp.turb_offset = sp.prev_turb_offset = 0;
+        sp.turb_heights = sp.prev_turb_heights = 4;
+        sp.turb_angles = sp.prev_turb_angles = 8;
+        if (bad == 0) sp.turb_heights = 1;
+        if (bad == 1) sp.prev_turb_angles = 0;
+        if (bad == 2) sp.turb_offset = std::uint32_t(in.tables.size()) - 10u;
+        FireParticles out;
+        try {
+            omp->generate_fire(in.request(), out);
+            ADD_FAILURE() << "case " << bad << " was accepted";
+        } catch (const BackendError& e) {
+            EXPECT_NE(std::string(e.what()).find("splines[0]"), std::string::npos) << e.what();
+            EXPECT_NE(std::string(e.what()).find("lattice"), std::string::npos) << e.what();
+        }
     }
 }
 

@@ -94,6 +94,7 @@ __attribute__((flatten)) std::size_t fire_place_block(const float* tables, const
 // Particles a staged pass works on at once. Its columns take about 140
 // floats a particle (36 KB); 64 ran a little faster than 32.
 constexpr int kLanes = 64;
+static_assert(kLanes % 8 == 0, "gather_rows fills columns 8 lanes at a time");
 
 // Where map k of a coherent particle reads: k = 0 places it, k = 1 and 2 are
 // the velocity's maps on this frame and on the previous one (df_fire_velocity).
@@ -150,6 +151,8 @@ __attribute__((always_inline)) inline void staged_place(const StagedColumns& w, 
     df_fire_frame_blend(rows, w.f[k][j], radius, s.growth, w.mcx[k][j], w.mu[k][j], w.mcz[k][j], x, y, z);
 }
 
+static_assert(DF_T_AGE == DF_T_TEMPERATURE + 1, "staged_heat reads a row's temperature and age as a pair");
+
 // Lane j's temperature and age (df_fire_heat_blend), read straight from the
 // table: runs of 2 floats gather faster than gather_rows fetches them.
 __attribute__((always_inline)) inline void staged_heat(const float* tables, const StagedColumns& w, int j,
@@ -164,8 +167,8 @@ __attribute__((always_inline)) inline void staged_heat(const float* tables, cons
 // fixed to kFlags), written from particle o of `out` on, kLanes at a time.
 template <df_u32 kFlags>
 __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t table_floats,
-                                                const float* profiles, const df_fire_spline& sp, df_u32 c0,
-                                                const df_u32* index, int m, FireParticles& out, std::size_t o)
+                                                const df_fire_spline& sp, df_u32 c0, const df_u32* index, int m,
+                                                FireParticles& out, std::size_t o)
 {
     static_assert((kFlags & DF_FIRE_COHERENT) != 0);
     constexpr bool kVelocity = (kFlags & DF_FIRE_VELOCITY) != 0;
@@ -189,7 +192,7 @@ __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t
     const float inv_dt = 1.0f / sp.dt;
     const std::uint64_t high = fire_particle_id(sp.spline_id, 0);
     const df_u32 low0 = sp.first + c0;
-    alignas(64) StagedColumns w;  // 20 KB of stack
+    alignas(64) StagedColumns w;  // 36 KB of stack
 
     for (int g = 0; g < m; g += kLanes) {
         const int lanes = std::min(kLanes, m - g);
@@ -319,7 +322,7 @@ __attribute__((flatten)) std::size_t fire_write_block(const float* tables, std::
     df_fire_spline sp = spline;
     sp.flags = kFlags;
     if constexpr (kStagedFire && (kFlags & DF_FIRE_COHERENT) != 0) {
-        fire_write_staged<kFlags>(tables, table_floats, profiles, sp, c0, index, m, out, o);
+        fire_write_staged<kFlags>(tables, table_floats, sp, c0, index, m, out, o);
         return static_cast<std::size_t>(m);
     }
     const FireColumns col = columns_from(out, o);
@@ -368,7 +371,10 @@ std::size_t fire_chunk(const float* tables, std::size_t table_floats, const floa
     constexpr df_u32 kDisplaced = DF_FIRE_COHERENT | DF_FIRE_TURBULENCE;
     const float* t = tables;
     const std::size_t n = table_floats;
-    switch (spline.flags & kTurbulent) {
+    // Level 2 moves coherent particles only: redrawn ones ignore its flag.
+    df_u32 form = spline.flags & kTurbulent;
+    if ((form & DF_FIRE_COHERENT) == 0) form &= ~DF_FIRE_TURBULENCE;
+    switch (form) {
     case kTurbulent: return fire_chunk_as<kTurbulent>(t, n, profiles, spline, ch, flags, write, out);
     case kVelocity: return fire_chunk_as<kVelocity>(t, n, profiles, spline, ch, flags, write, out);
     case kDisplaced: return fire_chunk_as<kDisplaced>(t, n, profiles, spline, ch, flags, write, out);

@@ -26,6 +26,10 @@ constexpr int gathered_width(int width)
 
 namespace gather_detail {
 
+// An index as an offset: a negative one (a caller's bug) becomes one past any
+// src, so it is read as 0 instead of before src.
+inline std::size_t offset(std::int32_t i) { return static_cast<std::uint32_t>(i); }
+
 // A float at a time, 0 past src + size: for lanes near the end of src, and
 // for builds without AVX2.
 template <int kWidth>
@@ -34,7 +38,7 @@ inline void gather_lanes(const float* src, std::size_t size, const std::int32_t*
 {
     for (int c = 0; c < gathered_width(kWidth); ++c)
         for (int j = j0; j < j0 + n; ++j) {
-            const std::size_t at = static_cast<std::size_t>(index[j]) + static_cast<std::size_t>(c);
+            const std::size_t at = gather_detail::offset(index[j]) + static_cast<std::size_t>(c);
             dst[c * ld + j] = at < size ? src[at] : 0.0f;
         }
 }
@@ -84,7 +88,7 @@ inline void transpose4(const __m128* r, float* out, int ld)
 // floats after the run (0 past the end), and columns in [n, n rounded up to
 // 8) may be overwritten. So dst holds gathered_width(kWidth) rows of ld
 // floats, ld a multiple of 8 and >= n, and is 32-byte aligned. Indices must
-// be >= 0.
+// be >= 0; a negative one reads as 0.
 template <int kWidth>
 inline void gather_rows(const float* src, std::size_t size, const std::int32_t* index, int n, float* dst, int ld)
 {
@@ -93,17 +97,17 @@ inline void gather_rows(const float* src, std::size_t size, const std::int32_t* 
 #if defined(__AVX2__)
     for (int j0 = 0; j0 < n; j0 += 8) {
         const int lanes = n - j0 < 8 ? n - j0 : 8;
-        const float* row[8];
-        std::size_t last = 0;
+        std::size_t at[8], last = 0;
         for (int l = 0; l < 8; ++l) {
-            const std::size_t at = static_cast<std::size_t>(index[j0 + (l < lanes ? l : 0)]);
-            row[l] = src + at;
-            last = at > last ? at : last;
+            at[l] = gather_detail::offset(index[j0 + (l < lanes ? l : 0)]);
+            last = at[l] > last ? at[l] : last;
         }
         if (last + kRead > size) {  // a load would pass the end
             gather_detail::gather_lanes<kWidth>(src, size, index, j0, lanes, dst, ld);
             continue;
         }
+        const float* row[8];
+        for (int l = 0; l < 8; ++l) row[l] = src + at[l];
         int c = 0;
         for (; c + 8 <= kRead; c += 8) {
             __m256 r[8];

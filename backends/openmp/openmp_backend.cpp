@@ -688,6 +688,19 @@ private:
                 throw BackendError(where + ": its previous table, an age map or a frame table lies outside the " +
                                    std::to_string(request.tables.size()) +
                                    " table floats (expected offset + size <= size)");
+            if (!(sp.flags & DF_FIRE_COHERENT) || !(sp.flags & DF_FIRE_TURBULENCE)) continue;
+            // Level 2's lattices: their cells are read without further checks.
+            const auto lattice_fits = [&](df_u32 offset, df_i32 heights, df_i32 angles) {
+                return heights >= 2 && angles >= 1 &&
+                       std::size_t(offset) + 3 * std::size_t(heights) * (std::size_t(angles) + 1) <=
+                           request.tables.size();
+            };
+            if (!lattice_fits(sp.turb_offset, sp.turb_heights, sp.turb_angles) ||
+                !lattice_fits(sp.prev_turb_offset, sp.prev_turb_heights, sp.prev_turb_angles))
+                throw BackendError(where + ": a level-2 lattice (turb_* or prev_turb_*) has fewer than 2 heights or "
+                                   "1 angle, or lies outside the " + std::to_string(request.tables.size()) +
+                                   " table floats (expected heights >= 2, angles >= 1, offset + 3 heights (angles + "
+                                   "1) <= size)");
         }
     }
 
