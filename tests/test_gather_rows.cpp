@@ -25,7 +25,8 @@ void check_gather(const std::vector<float>& src, const std::vector<std::int32_t>
     gather_rows<kWidth>(src.data(), src.size(), index.data(), n, dst, kLd);
     for (int j = 0; j < n; ++j)
         for (int c = 0; c < kRows; ++c) {
-            const std::size_t at = static_cast<std::size_t>(index[j]) + static_cast<std::size_t>(c);
+            const std::size_t at = static_cast<std::size_t>(static_cast<std::uint32_t>(index[j])) +
+                                   static_cast<std::size_t>(c);
             const float want = at < src.size() ? src[at] : 0.0f;
             ASSERT_EQ(dst[c * kLd + j], want) << "width " << kWidth << ", lane " << j << " of " << n << ", float " << c;
         }
@@ -81,6 +82,20 @@ TEST(GatherRows, RunsAtTheEndOfTheSourceStayInside)
             for (int j = 0; j < n; ++j) index[static_cast<std::size_t>(j)] = static_cast<std::int32_t>(size) - 2;
             check_gather<2>(src, index);
         }
+    }
+}
+
+// A negative index (a caller's bug) reads as past the end, so as 0, and
+// never before the source: the sanitizer build would report such a read.
+TEST(GatherRows, ANegativeIndexReadsAsZero)
+{
+    const std::vector<float> src = numbered(64);
+    for (int n : {1, 8, 9}) {
+        std::vector<std::int32_t> index(static_cast<std::size_t>(n), 3);
+        index[0] = -1;
+        check_gather<6>(src, index);
+        index[0] = -20;
+        check_gather<18>(src, index);
     }
 }
 
