@@ -10,9 +10,13 @@ dir="${DRAGONFIRE_ASAN_DIR:-build-asan}"
 
 # halt_on_error: a report fails the test that caused it. Leak detection stays
 # on with no suppression, OpenCL on PoCL included (docs/backends.md,
-# "Sanitizers and fuzzing", says why none is needed). Set before the build:
-# the build runs the test binary to list its tests.
-export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=1}"
+# "Sanitizers and fuzzing", says why none is needed). intercept_tls_get_addr=0:
+# GCC 12's runtime takes a malloc'd block of PoCL's dynamic TLS that happens
+# to start 16 bytes into a page for a pre-2.25 glibc header and reads a wild
+# range from it, and LeakSanitizer's exit scan then dies with "Tracer caught
+# signal 11" in every test that ran OpenCL (fixed upstream in LLVM 17). Set
+# before the build: the build runs the test binary to list its tests.
+export ASAN_OPTIONS="${ASAN_OPTIONS:-halt_on_error=1:detect_leaks=1:detect_stack_use_after_return=1:intercept_tls_get_addr=0}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-halt_on_error=1:print_stacktrace=1}"
 
 # -O1 -g1: half the build time of -O2 -g on 2 cores (6 min against 13) for the
