@@ -19,14 +19,27 @@ DF_INLINE void df_fire_candidate_point(df_u32 key, df_u32 candidate, float* cx, 
 }
 
 /* Rejection test against the rotated 2D profile: profile[i] is the normalized
- * radius at height i / (n - 1), linearly interpolated in between. */
-DF_INLINE df_i32 df_fire_accept(DF_GLOBAL_CONST float* profile, df_u32 n, float cx, float cy, float cz)
+ * radius at height i / (n - 1), linearly interpolated in between. In halves,
+ * so a backend can read a row shared by many candidates once:
+ * df_profile_row gives the sample below height cy (f: the weight of the one
+ * above), df_fire_inside tests against the radius blended from r0 and r1. */
+DF_INLINE df_i32 df_profile_row(df_u32 n, float cy, float* f)
 {
     float t = cy * (float)(n - 1u);
     df_i32 i = df_clampi((df_i32)t, 0, (df_i32)n - 2);
-    float f = t - (float)i;
-    float radius = profile[i] * (1.0f - f) + profile[i + 1] * f;
+    *f = t - (float)i;
+    return i;
+}
+DF_INLINE df_i32 df_fire_inside(float r0, float r1, float f, float cx, float cz)
+{
+    float radius = r0 * (1.0f - f) + r1 * f;
     return (cx * cx + cz * cz) <= radius * radius;
+}
+DF_INLINE df_i32 df_fire_accept(DF_GLOBAL_CONST float* profile, df_u32 n, float cx, float cy, float cz)
+{
+    float f;
+    df_i32 i = df_profile_row(n, cy, &f);
+    return df_fire_inside(profile[i], profile[i + 1], f, cx, cz);
 }
 
 /* Maps an accepted candidate into the spline's space: height cy becomes the

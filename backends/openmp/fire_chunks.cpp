@@ -4,6 +4,7 @@
 #include "kernels/df_fire.h"
 
 #include <algorithm>
+#include <cmath>
 #include <type_traits>
 
 namespace dragonfire::core {
@@ -43,6 +44,26 @@ constexpr bool kStagedFire = true;
 constexpr bool kStagedFire = false;
 #endif
 
+// The profile row every arc fraction df_arc_between(u0, u1, f) reads, for f
+// between f_first and f_last, or -1 when they may read two rows. The exact
+// blend is linear in f, and the computed one lies within 4 ulps of
+// max(|u0|, |u1|) of it, so every computed fraction lies between the ends'
+// blends widened by the margin (8 or more such ulps); df_profile_row's row
+// is monotonic in the fraction, so when both widened ends read one row,
+// every fraction reads it.
+df_i32 shared_profile_row(float u0, float u1, float f_first, float f_last, df_u32 n)
+{
+    const float scale = std::max(std::fabs(u0), std::fabs(u1));
+    if (n < 2 || !(scale < 1e6f)) return -1;  // NaN fails too
+    const float margin = scale * 0x1p-20f + 0x1p-126f;
+    const float a = df_arc_between(u0, u1, f_first), b = df_arc_between(u0, u1, f_last);
+    const float lo = std::min(a, b) - margin, hi = std::max(a, b) + margin;
+    if (!(std::fabs(lo) * float(n) < 1e9f && std::fabs(hi) * float(n) < 1e9f)) return -1;  // (df_i32) stays defined
+    float f;
+    const df_i32 row = df_profile_row(n, lo, &f);
+    return row == df_profile_row(n, hi, &f) ? row : -1;
+}
+
 // Places candidates [c0, c0 + n) of one spline, n <= kBlock, into their accept
 // flags; returns how many are accepted. The spline's flags are fixed to
 // kFlags, so each form compiles to a loop with only its arithmetic (as
@@ -60,23 +81,41 @@ __attribute__((flatten)) std::size_t fire_place_block(const float* tables, const
         // age-map row is too: when the block's first and last candidates
         // share a row (most blocks: a row spans thousands), every candidate
         // blends that row's two entries, read once instead of gathered.
-        float f, x, z, first_age, last_age;
+        float f_first, f_last, x, z, first_age, last_age;
         df_fire_seat(&sp, c0, &x, &z, &first_age);
         df_fire_seat(&sp, c0 + static_cast<df_u32>(n - 1), &x, &z, &last_age);
-        const df_i32 row = df_age_row(sp.age_lo, sp.age_scale, first_age, &f);
-        if (row == df_age_row(sp.age_lo, sp.age_scale, last_age, &f)) {
+        const df_i32 row = df_age_row(sp.age_lo, sp.age_scale, first_age, &f_first);
+        if (row == df_age_row(sp.age_lo, sp.age_scale, last_age, &f_last)) {
             const float u0 = tables[df_i32(sp.map_offset) + row];
             const float u1 = tables[df_i32(sp.map_offset) + row + 1];
             const float* profile = profiles + sp.profile_offset;
+            // Often the whole block also reads one profile row: then read it once too.
+            const df_i32 shared = shared_profile_row(u0, u1, f_first, f_last, sp.profile_size);
+            auto place = [&](auto one_row) {
+                const float r0 = one_row ? profile[shared] : 0.0f;
+                const float r1 = one_row ? profile[shared + 1] : 0.0f;
 #pragma omp simd reduction(+ : count)
-            for (int i = 0; i < n; ++i) {
-                float cx, cz, gas_age, fi;
-                df_fire_seat(&sp, c0 + static_cast<df_u32>(i), &cx, &cz, &gas_age);
-                df_age_row(sp.age_lo, sp.age_scale, gas_age, &fi);
-                const df_i32 ok = df_fire_accept(profile, sp.profile_size, cx, df_arc_between(u0, u1, fi), cz);
-                accepted[i] = static_cast<std::uint8_t>(ok);
-                count += ok;
-            }
+                for (int i = 0; i < n; ++i) {
+                    float cx, cz, gas_age, fi;
+                    df_fire_seat(&sp, c0 + static_cast<df_u32>(i), &cx, &cz, &gas_age);
+                    df_age_row(sp.age_lo, sp.age_scale, gas_age, &fi);
+                    const float u = df_arc_between(u0, u1, fi);
+                    df_i32 ok;
+                    if constexpr (decltype(one_row)::value) {
+                        float fp;
+                        df_profile_row(sp.profile_size, u, &fp);
+                        ok = df_fire_inside(r0, r1, fp, cx, cz);
+                    } else {
+                        ok = df_fire_accept(profile, sp.profile_size, cx, u, cz);
+                    }
+                    accepted[i] = static_cast<std::uint8_t>(ok);
+                    count += ok;
+                }
+            };
+            if (shared >= 0)
+                place(std::true_type{});
+            else
+                place(std::false_type{});
             return static_cast<std::size_t>(count);
         }
     }
