@@ -13,6 +13,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_cli.cpp
   test_cli_options.cpp
   test_coherent_particles.cpp
+  test_compact_flags.cpp
   test_docs_examples.cpp
   test_dynamics.cpp
   test_exr_metadata.cpp

@@ -1,5 +1,6 @@
 #include "backends/openmp/fire_chunks.h"
 
+#include "backends/openmp/compact_flags.h"
 #include "backends/openmp/gather_rows.h"
 #include "kernels/df_fire.h"
 
@@ -342,7 +343,7 @@ __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t
 }
 
 // The accepted candidates of [c0, c0 + n), n <= kBlock, written from particle
-// o of `out` on: their indices compacted branchlessly from the flags, then
+// o of `out` on: their indices compacted from the flags (compact_flags), then
 // each placed again and mapped (with its velocity) in one `omp simd` loop that
 // works on accepted candidates only and stores contiguously. Returns the
 // particles written.
@@ -352,12 +353,8 @@ __attribute__((flatten)) std::size_t fire_write_block(const float* tables, std::
                                                       int n, const std::uint8_t* accepted, FireParticles& out,
                                                       std::size_t o)
 {
-    alignas(64) df_u32 index[kBlock];
-    int m = 0;
-    for (int i = 0; i < n; ++i) {
-        index[m] = static_cast<df_u32>(i);
-        m += accepted[i];
-    }
+    alignas(64) df_u32 index[kBlock + kCompactSlack];
+    const int m = compact_flags(accepted, n, index);
     df_fire_spline sp = spline;
     sp.flags = kFlags;
     if constexpr (kStagedFire && (kFlags & DF_FIRE_COHERENT) != 0) {
