@@ -41,6 +41,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_scene_schema.cpp
   test_scene_validation.cpp
   test_separation.cpp
+  test_shared_profile_row.cpp
   test_simulation.cpp
   test_skeleton_render.cpp
   test_smoke.cpp
