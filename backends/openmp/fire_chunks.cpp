@@ -28,7 +28,7 @@ FireColumns columns_from(FireParticles& out, std::size_t o)
             out.vx.data() + o, out.vy.data() + o, out.vz.data() + o, out.id.data() + o};
 }
 
-// Coherent particles in stages, on AVX2 CPUs without AVX-512. One `omp simd`
+// Coherent particles in stages, on CPUs with AVX2 (AVX-512 ones too). One `omp simd`
 // loop computes where each table lookup reads, gather_rows fetches those rows
 // (row loads and transposes, not gathers; runs of 2 floats are still
 // gathered, which is faster for them), and the next loop works on them.
@@ -36,10 +36,10 @@ FireColumns columns_from(FireParticles& out, std::size_t o)
 // df_turbulence_blend, df_fire_frame_blend, df_fire_heat_blend), in the order
 // df_fire_finish and df_fire_velocity apply it, so the bits are the same;
 // BackendEquivalence checks them against serial. A coherent particle reads
-// about 100 table floats, and Zen 3 gathers about one float a cycle.
-// AVX-512 builds keep the one-loop form: its 16-lane gathers ran the thesis
-// case at about 100 steps/s on an AVX-512 VM.
-#if defined(__AVX2__) && !defined(__AVX512F__)
+// about 100 table floats, and Zen 3 gathers about one float a cycle; on a
+// Zen 5 with AVX-512 the stages ran the thesis case with noise 4.4x faster
+// than 16-lane gathers. Builds without AVX2 keep the one-loop form.
+#if defined(__AVX2__)
 constexpr bool kStagedFire = true;
 #else
 constexpr bool kStagedFire = false;
