@@ -216,6 +216,28 @@ DF_INLINE float df_fire_arc_at_age(DF_GLOBAL_CONST float* tables, df_i32 map, fl
     return df_arc_between(tables[map + j], tables[map + j + 1], f);
 }
 
+/* The profile row (n samples) that every arc fraction df_arc_between(u0, u1,
+ * f) reads, for f between f_first and f_last, or -1 when they may read two
+ * rows: then a backend reads the row's two radii once for a block of
+ * candidates instead of per candidate. The exact blend is linear in f, and
+ * the computed one lies within 4 ulps of max(|u0|, |u1|) of it, so every
+ * computed fraction lies between the ends' blends widened by the margin (8 or
+ * more such ulps); df_profile_row's row is monotonic in the fraction, so when
+ * both widened ends read one row, every fraction reads it. */
+DF_INLINE df_i32 df_shared_profile_row(float u0, float u1, float f_first, float f_last, df_u32 n)
+{
+    const float scale = df_maxf(u0 < 0.0f ? -u0 : u0, u1 < 0.0f ? -u1 : u1);
+    if (n < 2u || !(scale < 1e6f)) return -1; /* NaN fails too */
+    const float margin = scale * 0x1p-20f + 0x1p-126f;
+    const float a = df_arc_between(u0, u1, f_first), b = df_arc_between(u0, u1, f_last);
+    const float lo = df_minf(a, b) - margin, hi = df_maxf(a, b) + margin;
+    /* (df_i32) of the scaled ends stays defined */
+    if (!((lo < 0.0f ? -lo : lo) * (float)n < 1e9f && (hi < 0.0f ? -hi : hi) * (float)n < 1e9f)) return -1;
+    float f;
+    const df_i32 row = df_profile_row(n, lo, &f);
+    return row == df_profile_row(n, hi, &f) ? row : -1;
+}
+
 /* Velocity (m/s) of a particle at (cx, cz) across the flame in gas of age
  * `age`: the motion of that gas over the coming frame, estimated without the
  * next skeleton. In a steady flame the gas will then be where the gas one

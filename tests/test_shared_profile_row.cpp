@@ -1,9 +1,9 @@
-// shared_profile_row, which lets the OpenMP fire loop read one profile row
+// df_shared_profile_row, which lets the fire loops read one profile row
 // for a whole block: whenever it names a row, every fraction between the
 // block's ends reads that row (checked float by float near row boundaries,
 // where the blend's rounding matters), and it does name one for the usual
 // block, whose fractions sit well inside a row.
-#include "backends/openmp/shared_profile_row.h"
+#include "kernels/df_fire.h"
 
 #include <gtest/gtest.h>
 
@@ -52,7 +52,7 @@ TEST(SharedProfileRow, NamedRowIsReadByEveryFractionNearRowBoundaries)
         float f_first = unit(rng), f_last = unit(rng);
         if (f_first > f_last) std::swap(f_first, f_last);
         if (trial % 2 == 0) f_last = std::min(1.0f, f_first + 1e-4f);  // few enough floats to try each one
-        const df_i32 row = shared_profile_row(u0, u1, f_first, f_last, n);
+        const df_i32 row = df_shared_profile_row(u0, u1, f_first, f_last, n);
         if (row < 0) continue;
         ++named;
         expect_every_fraction_reads(row, n, u0, u1, f_first, f_last, 4000);
@@ -71,7 +71,7 @@ TEST(SharedProfileRow, NamedRowIsReadByEveryFractionOfRandomBlocks)
         const float u1 = u0 + (unit(rng) - 0.5f) * 0.01f;
         float f_first = unit(rng), f_last = unit(rng);
         if (f_first > f_last) std::swap(f_first, f_last);
-        const df_i32 row = shared_profile_row(u0, u1, f_first, f_last, n);
+        const df_i32 row = df_shared_profile_row(u0, u1, f_first, f_last, n);
         if (row >= 0) expect_every_fraction_reads(row, n, u0, u1, f_first, f_last, 500);
     }
 }
@@ -79,20 +79,20 @@ TEST(SharedProfileRow, NamedRowIsReadByEveryFractionOfRandomBlocks)
 TEST(SharedProfileRow, UsualBlockInsideOneRowNamesIt)
 {
     // 64 samples: row 18 covers fractions [18/63, 19/63) = [0.2857, 0.3016).
-    EXPECT_EQ(shared_profile_row(0.29f, 0.2905f, 0.1f, 0.9f, 64), 18);
-    EXPECT_EQ(shared_profile_row(0.2905f, 0.29f, 0.0f, 1.0f, 64), 18);
+    EXPECT_EQ(df_shared_profile_row(0.29f, 0.2905f, 0.1f, 0.9f, 64), 18);
+    EXPECT_EQ(df_shared_profile_row(0.2905f, 0.29f, 0.0f, 1.0f, 64), 18);
     // Past the top the row is clamped to the last one.
-    EXPECT_EQ(shared_profile_row(1.2f, 1.3f, 0.0f, 1.0f, 64), 62);
+    EXPECT_EQ(df_shared_profile_row(1.2f, 1.3f, 0.0f, 1.0f, 64), 62);
 }
 
 TEST(SharedProfileRow, BlockThatMayReadTwoRowsOrBadInputNamesNone)
 {
-    EXPECT_EQ(shared_profile_row(0.28f, 0.31f, 0.0f, 1.0f, 64), -1);                // spans 18/63
-    EXPECT_EQ(shared_profile_row(18.0f / 63.0f, 18.0f / 63.0f, 0.0f, 1.0f, 64), -1);  // on a boundary
-    EXPECT_EQ(shared_profile_row(0.5f, 0.5f, 0.0f, 1.0f, 1), -1);
-    EXPECT_EQ(shared_profile_row(std::numeric_limits<float>::quiet_NaN(), 0.5f, 0.0f, 1.0f, 64), -1);
-    EXPECT_EQ(shared_profile_row(0.5f, std::numeric_limits<float>::infinity(), 0.0f, 1.0f, 64), -1);
-    EXPECT_EQ(shared_profile_row(3e6f, 3e6f, 0.0f, 1.0f, 64), -1);
+    EXPECT_EQ(df_shared_profile_row(0.28f, 0.31f, 0.0f, 1.0f, 64), -1);                // spans 18/63
+    EXPECT_EQ(df_shared_profile_row(18.0f / 63.0f, 18.0f / 63.0f, 0.0f, 1.0f, 64), -1);  // on a boundary
+    EXPECT_EQ(df_shared_profile_row(0.5f, 0.5f, 0.0f, 1.0f, 1), -1);
+    EXPECT_EQ(df_shared_profile_row(std::numeric_limits<float>::quiet_NaN(), 0.5f, 0.0f, 1.0f, 64), -1);
+    EXPECT_EQ(df_shared_profile_row(0.5f, std::numeric_limits<float>::infinity(), 0.0f, 1.0f, 64), -1);
+    EXPECT_EQ(df_shared_profile_row(3e6f, 3e6f, 0.0f, 1.0f, 64), -1);
 }
 
 }  // namespace

@@ -2,7 +2,6 @@
 
 #include "backends/openmp/compact_flags.h"
 #include "backends/openmp/gather_rows.h"
-#include "backends/openmp/shared_profile_row.h"
 #include "kernels/df_fire.h"
 
 #include <algorithm>
@@ -71,7 +70,7 @@ __attribute__((flatten)) std::size_t fire_place_block(const float* tables, const
             const float u1 = tables[df_i32(sp.map_offset) + row + 1];
             const float* profile = profiles + sp.profile_offset;
             // Often the whole block also reads one profile row: then read it once too.
-            const df_i32 shared = shared_profile_row(u0, u1, f_first, f_last, sp.profile_size);
+            const df_i32 shared = df_shared_profile_row(u0, u1, f_first, f_last, sp.profile_size);
             auto place = [&](auto one_row) {
                 const float r0 = one_row ? profile[shared] : 0.0f;
                 const float r1 = one_row ? profile[shared + 1] : 0.0f;
