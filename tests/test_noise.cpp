@@ -5,7 +5,7 @@
 #include "kernels/df_noise.h"
 
 #ifdef DRAGONFIRE_WITH_OPENCL
-#include "backends/opencl/cl_devices.h"
+#include "tests/cl_test_program.h"
 #endif
 
 #include <gtest/gtest.h>
@@ -445,92 +445,23 @@ TEST(Turbulence, IsAPureFunctionScaledByAmplitude)
 #ifdef DRAGONFIRE_WITH_OPENCL
 using namespace dragonfire::core;
 
-std::string read_text(const std::string& path)
-{
-    std::ifstream in(path);
-    std::stringstream text;
-    text << in.rdbuf();
-    return text.str();
-}
+// The noise functions' kernels: run(name, n, bind) returns the 3n floats the
+// kernel writes to its last argument.
+struct NoiseDevice : ClTestProgram {
+    NoiseDevice() : ClTestProgram("noise_test.cl") {}
 
-// One device's context, queue and the built kernels/noise_test.cl.
-struct NoiseDevice {
-    ClDeviceInfo info;
-    ClContext context;
-    ClQueue queue;
-    ClProgram program;
-    std::string skip_reason;
-
-    NoiseDevice()
-    {
-        const std::vector<ClDeviceInfo> devices = cl_list_devices();
-        if (devices.empty()) {
-            skip_reason = "no OpenCL device";
-            return;
-        }
-        info = devices.front();
-        cl_int err = CL_SUCCESS;
-        context.reset(clCreateContext(nullptr, 1, &info.device, nullptr, nullptr, &err));
-        cl_check(err, "clCreateContext");
-        queue.reset(clCreateCommandQueue(context.get(), info.device, 0, &err));
-        cl_check(err, "clCreateCommandQueue");
-        const std::string kernels = std::string(DRAGONFIRE_SOURCE_DIR) + "/kernels";
-        const std::string source = read_text(kernels + "/noise_test.cl");
-        const char* text = source.c_str();
-        const std::size_t length = source.size();
-        program.reset(clCreateProgramWithSource(context.get(), 1, &text, &length, &err));
-        cl_check(err, "clCreateProgramWithSource");
-        // The backend's options (opencl_backend.cpp), plus where the headers are.
-        std::string options = "-cl-std=CL1.2 -I " + kernels;
-        if (info.correctly_rounded_divide_sqrt) options += " -cl-fp32-correctly-rounded-divide-sqrt";
-        err = clBuildProgram(program.get(), 1, &info.device, options.c_str(), nullptr, nullptr);
-        if (err != CL_SUCCESS) {
-            std::size_t size = 0;
-            clGetProgramBuildInfo(program.get(), info.device, CL_PROGRAM_BUILD_LOG, 0, nullptr, &size);
-            std::string log(size, '\0');
-            clGetProgramBuildInfo(program.get(), info.device, CL_PROGRAM_BUILD_LOG, size, log.data(), nullptr);
-            ADD_FAILURE() << "noise_test.cl does not build: " << log;
-            skip_reason = "build failed";
-        }
-    }
-
-    ClMem input(const void* data, std::size_t bytes)
-    {
-        cl_int err = CL_SUCCESS;
-        ClMem mem(clCreateBuffer(context.get(), CL_MEM_READ_ONLY | CL_MEM_COPY_HOST_PTR, bytes,
-                                 const_cast<void*>(data), &err));
-        cl_check(err, "clCreateBuffer");
-        return mem;
-    }
-
-    // Runs `name` over n work-items with the arguments set by `bind`, returns 3n floats.
     std::vector<float> run(const char* name, std::size_t n, const std::function<void(cl_kernel)>& bind)
     {
-        cl_int err = CL_SUCCESS;
-        ClKernel kernel(clCreateKernel(program.get(), name, &err));
-        cl_check(err, "clCreateKernel");
-        ClMem out(clCreateBuffer(context.get(), CL_MEM_WRITE_ONLY, 3 * n * sizeof(float), nullptr, &err));
-        cl_check(err, "clCreateBuffer");
-        bind(kernel.get());
-        cl_uint count = 0;
-        clGetKernelInfo(kernel.get(), CL_KERNEL_NUM_ARGS, sizeof count, &count, nullptr);
-        cl_mem out_mem = out.get();
-        cl_check(clSetKernelArg(kernel.get(), count - 1, sizeof(cl_mem), &out_mem), "clSetKernelArg");
-        cl_check(clEnqueueNDRangeKernel(queue.get(), kernel.get(), 1, nullptr, &n, nullptr, 0, nullptr, nullptr),
-                 "clEnqueueNDRangeKernel");
-        std::vector<float> result(3 * n);
-        cl_check(clEnqueueReadBuffer(queue.get(), out.get(), CL_TRUE, 0, result.size() * sizeof(float), result.data(),
-                                     0, nullptr, nullptr),
-                 "clEnqueueReadBuffer");
-        return result;
+        ClMem out = output(3 * n * sizeof(float));
+        launch(name, n, [&](cl_kernel k) {
+            bind(k);
+            cl_uint count = 0;
+            clGetKernelInfo(k, CL_KERNEL_NUM_ARGS, sizeof count, &count, nullptr);
+            set_arg(k, count - 1, out.get());
+        });
+        return read<float>(out, 3 * n);
     }
 };
-
-template <class T>
-void set_arg(cl_kernel k, cl_uint index, const T& value)
-{
-    cl_check(clSetKernelArg(k, index, sizeof(T), &value), "clSetKernelArg");
-}
 
 std::size_t bit_mismatches(const std::vector<float>& a, const std::vector<float>& b)
 {
