@@ -30,6 +30,7 @@ set(DRAGONFIRE_TEST_SOURCES
   test_motion_blur.cpp
   test_noise.cpp
   test_opencl.cpp
+  test_opencl_loops.cpp
   test_opencl_paths.cpp
   test_output_safety.cpp
   test_outputs.cpp

@@ -6,7 +6,7 @@ include(${PROJECT_SOURCE_DIR}/backends/opencl/kernels.cmake)
 find_program(DRAGONFIRE_CLANG NAMES clang clang-16 clang-15 clang-14 clang-13
              DOC "clang with OpenCL C support, for the kernel syntax tests")
 # Plus the test-only kernels, which tests build on a device themselves.
-set(_syntax_kernels ${DRAGONFIRE_OPENCL_KERNELS} noise_test.cl)
+set(_syntax_kernels ${DRAGONFIRE_OPENCL_KERNELS} noise_test.cl loops_test.cl)
 foreach(kernel IN LISTS _syntax_kernels)
   string(REPLACE ".cl" "" _name ${kernel})
   if(DRAGONFIRE_CLANG)

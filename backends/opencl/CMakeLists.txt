@@ -9,7 +9,7 @@ foreach(kernel IN LISTS DRAGONFIRE_OPENCL_KERNELS)
   list(APPEND _kernel_files ${_kernel_dir}/${kernel})
 endforeach()
 # The shared headers the kernels may include (listed, not globbed).
-set(_kernel_headers df_common.h df_fire.h df_integrate.h df_math.h df_noise.h df_render.h df_rng.h df_splat.h df_types.h df_volume.h df_march.h)
+set(_kernel_headers df_common.h df_compact_flags.h df_fetch_rows.h df_fire.h df_integrate.h df_math.h df_noise.h df_render.h df_rng.h df_splat.h df_types.h df_volume.h df_march.h)
 foreach(header IN LISTS _kernel_headers)
   list(APPEND _kernel_files ${_kernel_dir}/${header})
 endforeach()

@@ -2,6 +2,7 @@
 
 #include "backends/opencl/cl_api.h"
 #include "backends/opencl/cl_devices.h"
+#include "backends/opencl/compact_table.h"
 #include "backends/opencl/embedded_kernels.h"
 #include "backends/opencl/host_threads.h"
 #include "backends/splat_accumulate.h"
@@ -10,6 +11,7 @@
 #include "kernels/df_volume.h"
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <cstring>
 #include <functional>
@@ -174,7 +176,7 @@ private:
     void place_fire_by_items(std::size_t groups, std::size_t slots);
     void write_fire_by_items(cl_uint accepted, std::size_t slots, const cl_mem* columns);
     void place_fire_by_loops(std::size_t groups);
-    void write_fire_by_loops(std::size_t groups, const cl_mem* columns);
+    void write_fire_by_loops(std::size_t groups, cl_uint table_floats, const cl_mem* columns);
     // particles: x y z temperature age, and vx vy vz with passes (render.passes).
     void splat_with_atomics(const cl_mem* particles, std::size_t n, const df_render_params& params,
                             const Image::Request& request);
@@ -271,6 +273,7 @@ private:
     // fire_splines_ ... fire_profiles_ order.
     cl_mem fire_in_[5] = {};
     DeviceArray fire_splines_, fire_group_spline_, fire_group_first_, fire_tables_, fire_profiles_;
+    DeviceArray fire_set_bits_;  // fire_loops.cl's df_compact_flags table
     // Per slot a flag and a rank; per output particle its slot, then x y z
     // temperature age vx vy vz and the 64-bit id.
     DeviceArray fire_accepted_, fire_rank_, fire_group_count_, fire_offset_, fire_index_, fire_out_[8], fire_out_id_;
@@ -345,6 +348,12 @@ OpenCLBackendImpl::OpenCLBackendImpl(const BackendOptions& options)
     fire_scatter_ = kernel(fire_program_, "df_fire_scatter");
     fire_particles_ = kernel(fire_program_, "df_fire_particles");
     if (fire_loops_) fire_loop_program(DF_FIRE_COHERENT | DF_FIRE_VELOCITY);  // the default form
+    // df_compact_flags' table, for fire by loops (set_fire_by_loops can turn them on later).
+    const std::array<std::uint8_t, 256 * 8> set_bits = compact_table();
+    reserve(fire_set_bits_, set_bits.size());
+    cl_check(clEnqueueWriteBuffer(queue_.get(), fire_set_bits_.mem.get(), CL_TRUE, 0, set_bits.size(), set_bits.data(),
+                                  0, nullptr, nullptr),
+             "clEnqueueWriteBuffer (fire compaction table)");  // blocking: set_bits ends here
     splat_particles_ = kernel(splat_program_, "df_splat_particles");
     splat_finish_ = kernel(splat_program_, "df_splat_finish_pixels");
     splat_tile_ranges_ = kernel(splat_program_, "df_splat_tile_ranges");
@@ -503,7 +512,8 @@ std::uint64_t OpenCLBackendImpl::buffer_bytes() const
     std::uint64_t total = 0;
     auto add = [&total](const DeviceArray& a) { total += a.capacity; };
     for (const DeviceArray* a : {&point_floats_, &point_ids_, &winds_, &fire_splines_, &fire_group_spline_,
-                                 &fire_group_first_, &fire_tables_, &fire_profiles_, &fire_accepted_, &fire_rank_,
+                                 &fire_group_first_, &fire_tables_, &fire_profiles_, &fire_set_bits_,
+                                 &fire_accepted_, &fire_rank_,
                                  &fire_group_count_, &fire_index_,
                                  &fire_offset_, &splat_sums_, &splat_rgba_, &splat_range_, &splat_tile_count_buffer_,
                                  &splat_tile_offset_, &splat_tile_cursor_, &splat_tile_list_, &splat_pass_sums_})
@@ -610,6 +620,8 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
     }
     const std::size_t slots = groups * fire_group_;
     if (slots > 0xffffffffu) throw BackendError("OpenCL generate_fire: more than 2^32 candidates");
+    // The kernels index tables with 32-bit signed offsets.
+    if (request.tables.size() > 0x7fffffffu) throw BackendError("OpenCL generate_fire: more than 2^31 table floats");
 
     // The inputs in place (shared memory; read only, no kernel writes them) or copied in.
     HostViews inputs(context_.get(), queue_.get());
@@ -665,7 +677,7 @@ void OpenCLBackendImpl::generate_fire(const FireRequest& request, FireParticles&
                                  : reserve(array, bytes);
     }
     if (fire_loops_)
-        write_fire_by_loops(groups, columns);
+        write_fire_by_loops(groups, static_cast<cl_uint>(request.tables.size()), columns);
     else
         write_fire_by_items(accepted, slots, columns);
 
@@ -733,7 +745,7 @@ void OpenCLBackendImpl::place_fire_by_loops(std::size_t groups)
 }
 
 // ... then each group's accepted candidates mapped into output[offset + rank].
-void OpenCLBackendImpl::write_fire_by_loops(std::size_t groups, const cl_mem* columns)
+void OpenCLBackendImpl::write_fire_by_loops(std::size_t groups, cl_uint table_floats, const cl_mem* columns)
 {
     for (const df_u32 form : fire_forms_) {
         const FireLoopProgram& program = fire_loop_program(form);
@@ -743,6 +755,8 @@ void OpenCLBackendImpl::write_fire_by_loops(std::size_t groups, const cl_mem* co
         arg(k, 6, fire_offset_);
         arg(k, 7, static_cast<cl_uint>(groups));
         for (cl_uint i = 0; i < 9; ++i) arg(k, 8 + i, columns[i]);
+        arg(k, 17, table_floats);  // the staged loops' row loads stop short of the end
+        arg(k, 18, fire_set_bits_);
         launch(k, groups, kFireLoopGroup, "clEnqueueNDRangeKernel df_fire_write_groups");
     }
 }
