@@ -14,6 +14,7 @@
 #define DF_FETCHED_WIDTH(w) ((w) % 8 == 0 ? (w) : (w) - (w) % 8 + ((w) % 8 <= 4 ? 4 : 8))
 
 #if defined(__clang__)
+#define DF_ROW_LOADS 1
 #define DF_SHUFFLE(a, b, ...) __builtin_shufflevector(a, b, __VA_ARGS__)
 /* 128-bit halves: unpack low, unpack high, pairs low, pairs high, halves low,
  * halves high (as AVX's unpcklps, unpckhps, shufps 0x44 and 0xee, vperm2f128
@@ -60,23 +61,7 @@ DF_INLINE void df_transpose4(const float4* r, float* out, int ld)
     vstore8(DF_PAIRS_HI(t1, t3), 0, out + 3 * ld);
 }
 #else
-/* Without clang's shuffles: element by element (same values). */
-DF_INLINE void df_transpose8(const float8* r, float* out, int ld)
-{
-    for (int l = 0; l < 8; ++l) {
-        float v[8];
-        vstore8(r[l], 0, v);
-        for (int c = 0; c < 8; ++c) out[c * ld + l] = v[c];
-    }
-}
-DF_INLINE void df_transpose4(const float4* r, float* out, int ld)
-{
-    for (int l = 0; l < 8; ++l) {
-        float v[4];
-        vstore4(r[l], 0, v);
-        for (int c = 0; c < 4; ++c) out[c * ld + l] = v[c];
-    }
-}
+#define DF_ROW_LOADS 0
 #endif
 
 /* dst[c * ld + j] = src[index[j] + c] for each lane j < n and c < width, for
@@ -95,7 +80,9 @@ DF_INLINE void df_fetch_rows(DF_GLOBAL_CONST float* src, df_u32 size, const df_i
         const uint2 most2 = max(most4.lo, most4.hi);
         df_u32 at[8];
         vstore8(at8, 0, at);
-        if ((ulong)max(most2.x, most2.y) + (ulong)read > (ulong)size) { /* a load would pass the end */
+        /* A float at a time where a load would pass the end, and without
+         * clang's shuffles. */
+        if (!DF_ROW_LOADS || (ulong)max(most2.x, most2.y) + (ulong)read > (ulong)size) {
             for (int c = 0; c < read; ++c)
                 for (int l = 0; l < 8; ++l) {
                     const ulong i = (ulong)at[l] + (ulong)c;
@@ -103,6 +90,7 @@ DF_INLINE void df_fetch_rows(DF_GLOBAL_CONST float* src, df_u32 size, const df_i
                 }
             continue;
         }
+#if DF_ROW_LOADS
         int c = 0;
         DF_UNROLL
         for (; c + 8 <= read; c += 8) {
@@ -117,6 +105,7 @@ DF_INLINE void df_fetch_rows(DF_GLOBAL_CONST float* src, df_u32 size, const df_i
             for (int l = 0; l < 8; ++l) r[l] = vload4(0, src + at[l] + c);
             df_transpose4(r, dst + c * ld + j0, ld);
         }
+#endif
     }
 }
 
