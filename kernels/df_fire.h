@@ -290,6 +290,111 @@ DF_INLINE void df_fire_seat(const df_fire_spline* sp, df_u32 i, float* cx, float
     *gas_age = sp->start_age + sp->aging * tau;
 }
 
+/* How a block of coherent candidates c0 .. c0 + n - 1 (n >= 1) may read its
+ * rows. A particle's gas age is monotonic in its index, so its age-map row is
+ * too: when the block's first and last candidates share a row (most blocks:
+ * a row spans thousands), every candidate blends that row's entries u0, u1
+ * (returns 1), and when df_shared_profile_row proves they also read one
+ * profile row, that row's radii r0, r1 (returns 2); else 0, every candidate
+ * reads its own rows (df_fire_place). */
+DF_INLINE df_i32 df_fire_block_rows(DF_GLOBAL_CONST float* tables, DF_GLOBAL_CONST float* profiles,
+                                    const df_fire_spline* sp, df_u32 c0, df_u32 n, float* u0, float* u1, float* r0,
+                                    float* r1)
+{
+    float f_first, f_last, x, z, first_age, last_age;
+    df_fire_seat(sp, c0, &x, &z, &first_age);
+    df_fire_seat(sp, c0 + n - 1u, &x, &z, &last_age);
+    const df_i32 row = df_age_row(sp->age_lo, sp->age_scale, first_age, &f_first);
+    if (row != df_age_row(sp->age_lo, sp->age_scale, last_age, &f_last)) return 0;
+    *u0 = tables[(df_i32)sp->map_offset + row];
+    *u1 = tables[(df_i32)sp->map_offset + row + 1];
+    const df_i32 shared = df_shared_profile_row(*u0, *u1, f_first, f_last, sp->profile_size);
+    if (shared < 0) return 1;
+    *r0 = profiles[sp->profile_offset + (df_u32)shared];
+    *r1 = profiles[sp->profile_offset + (df_u32)shared + 1u];
+    return 2;
+}
+
+/* Candidate i of such a block placed (rows 1 or 2, as df_fire_block_rows
+ * returned): df_fire_place's result from the block's shared reads. */
+DF_INLINE df_i32 df_fire_place_in_block(DF_GLOBAL_CONST float* profiles, const df_fire_spline* sp, df_u32 i,
+                                        df_i32 rows, float u0, float u1, float r0, float r1)
+{
+    float cx, cz, gas_age, f;
+    df_fire_seat(sp, i, &cx, &cz, &gas_age);
+    df_age_row(sp->age_lo, sp->age_scale, gas_age, &f);
+    const float u = df_arc_between(u0, u1, f);
+    if (rows == 1) return df_fire_accept(profiles + sp->profile_offset, sp->profile_size, cx, u, cz);
+    float fp;
+    df_profile_row(sp->profile_size, u, &fp);
+    return df_fire_inside(r0, r1, fp, cx, cz);
+}
+
+/* The three maps of a coherent particle for backends that run them in
+ * stages: k = 0 places it, k = 1 and 2 are the velocity's maps on this frame
+ * and on the previous one (df_fire_velocity). Map k reads its level-2
+ * lattice, table and frames from maps[k], its arc fraction from the age map
+ * of ages[k], at the age the gas reaches over the frame (ahead) or at the
+ * particle's own. */
+typedef struct {
+    df_i32 lattice, heights, angles;
+    float spacing, length, growth;
+    df_i32 table, frames;
+} df_fire_map_source;
+typedef struct {
+    df_i32 map;
+    float lo, scale;
+    df_i32 ahead;
+} df_fire_age_source;
+
+DF_INLINE void df_fire_sources(const df_fire_spline* sp, df_fire_map_source* maps, df_fire_age_source* ages)
+{
+    const df_fire_map_source now = {(df_i32)sp->turb_offset,  sp->turb_heights, sp->turb_angles,
+                                    sp->turb_spacing,         sp->length,       sp->growth,
+                                    (df_i32)sp->table_offset, (df_i32)sp->frame_offset};
+    const df_fire_map_source prev = {(df_i32)sp->prev_turb_offset,  sp->prev_turb_heights, sp->prev_turb_angles,
+                                     sp->prev_turb_spacing,         sp->prev_length,       sp->prev_growth,
+                                     (df_i32)sp->prev_table_offset, (df_i32)sp->prev_frame_offset};
+    const df_fire_age_source own = {(df_i32)sp->map_offset, sp->age_lo, sp->age_scale, 0};
+    const df_fire_age_source ahead = {(df_i32)sp->map_offset, sp->age_lo, sp->age_scale, 1};
+    const df_fire_age_source before = {(df_i32)sp->prev_map_offset, sp->prev_age_lo, sp->prev_age_scale, 0};
+    maps[0] = now;
+    maps[1] = now;
+    maps[2] = prev;
+    ages[0] = own;
+    ages[1] = ahead;
+    ages[2] = before;
+}
+
+/* The gas age that age source s reads for a particle whose gas is gas_age old. */
+DF_INLINE float df_fire_source_age(const df_fire_age_source* s, const df_fire_spline* sp, float gas_age)
+{
+    return s->ahead ? gas_age + sp->aging * sp->dt : gas_age;
+}
+
+/* Whether every particle between coherent particles first and last (their
+ * gas ages bound the others', being monotonic in the index) reads one row of
+ * each of the first `count` age sources; arc0[k] and arc1[k] get source k's
+ * two entries of the row the first one reads. */
+DF_INLINE df_i32 df_fire_pass_rows(DF_GLOBAL_CONST float* tables, const df_fire_spline* sp,
+                                   const df_fire_age_source* ages, int count, df_u32 first, df_u32 last,
+                                   float* arc0, float* arc1)
+{
+    float x, z, first_age, last_age;
+    df_fire_seat(sp, first, &x, &z, &first_age);
+    df_fire_seat(sp, last, &x, &z, &last_age);
+    df_i32 same = 1;
+    DF_UNROLL
+    for (int k = 0; k < count; ++k) {
+        float f;
+        const df_i32 row = df_age_row(ages[k].lo, ages[k].scale, df_fire_source_age(&ages[k], sp, first_age), &f);
+        same = same && row == df_age_row(ages[k].lo, ages[k].scale, df_fire_source_age(&ages[k], sp, last_age), &f);
+        arc0[k] = tables[ages[k].map + row];
+        arc1[k] = tables[ages[k].map + row + 1];
+    }
+    return same;
+}
+
 /* A particle in two halves, so a backend can drop the rejected ones before
  * the costly part. The place: where the particle sits in the profile cube
  * (cx, cz across, u the arc fraction) and the gas age its velocity reads;

@@ -40,12 +40,30 @@ DF_INLINE uint df_group_candidates(const df_fire_spline* sp, uint first)
     return min((uint)DF_FIRE_GROUP, sp->candidates - first);
 }
 
+/* The output columns (the write kernel's arguments), and particle p stored in them. */
+typedef struct {
+    __global float *x, *y, *z, *temperature, *age, *vx, *vy, *vz;
+    __global ulong* id;
+} df_fire_out;
+DF_INLINE void df_fire_store(const df_fire_out* out, uint p, float x, float y, float z, float temperature, float age,
+                             float vx, float vy, float vz, ulong id)
+{
+    out->x[p] = x;
+    out->y[p] = y;
+    out->z[p] = z;
+    out->temperature[p] = temperature;
+    out->age[p] = age;
+    out->vx[p] = vx;
+    out->vy[p] = vy;
+    out->vz[p] = vz;
+    out->id[p] = id;
+}
+
 /* Candidates c0 + i, i < n, placed into their flags; returns how many are
- * accepted. shared (coherent forms): 0, every candidate reads its own rows;
- * 1, every one reads age-map entries u0, u1; 2, and one profile row too, of
- * radii r0, r1, so the loop reads no table at all. */
+ * accepted. rows: 0, every candidate reads its own rows; 1 or 2, the rows the
+ * group shares (df_fire_block_rows, coherent forms). */
 DF_INLINE uint df_fire_place_loop(__global const float* restrict tables, __global const float* restrict profiles,
-                                  const df_fire_spline* sp, uint c0, uint n, const int shared, float u0, float u1,
+                                  const df_fire_spline* sp, uint c0, uint n, const df_i32 rows, float u0, float u1,
                                   float r0, float r1, __global uchar* restrict flag)
 {
     uint count = 0u;
@@ -56,22 +74,8 @@ DF_INLINE uint df_fire_place_loop(__global const float* restrict tables, __globa
 #pragma clang loop vectorize_width(DF_FIRE_LANES)
     for (uint i = 0u; i < n; ++i) {
         float cx, u, cz, gas_age;
-        df_i32 ok;
-        if (shared == 0) {
-            ok = df_fire_place(tables, profiles, sp, c0 + i, &cx, &u, &cz, &gas_age);
-        } else {
-            float f;
-            df_fire_seat(sp, c0 + i, &cx, &cz, &gas_age);
-            df_age_row(sp->age_lo, sp->age_scale, gas_age, &f);
-            u = df_arc_between(u0, u1, f);
-            if (shared == 1) {
-                ok = df_fire_accept(profiles + sp->profile_offset, sp->profile_size, cx, u, cz);
-            } else {
-                float fp;
-                df_profile_row(sp->profile_size, u, &fp);
-                ok = df_fire_inside(r0, r1, fp, cx, cz);
-            }
-        }
+        const df_i32 ok = rows == 0 ? df_fire_place(tables, profiles, sp, c0 + i, &cx, &u, &cz, &gas_age)
+                                    : df_fire_place_in_block(profiles, sp, c0 + i, rows, u0, u1, r0, r1);
         flag[i] = (uchar)ok;
         count += (uint)ok;
     }
@@ -92,27 +96,17 @@ __kernel void df_fire_place_groups(__global const df_fire_spline* restrict splin
     const uint first = group_first[g];
     const uint n = df_group_candidates(&sp, first);
     __global uchar* restrict flag = accepted + (size_t)g * DF_FIRE_GROUP;
+    float u0 = 0.0f, u1 = 0.0f, r0 = 0.0f, r1 = 0.0f;
 #if (DF_FIRE_FORM & DF_FIRE_COHERENT)
-    /* A coherent particle's gas age is monotonic in its index, so its
-     * age-map row is too: when the group's first and last candidates share a
-     * row (most groups: a row spans thousands), every candidate blends that
-     * row's two entries, read once instead of gathered; often the whole
-     * group reads one profile row too (df_shared_profile_row). */
-    float f_first, f_last, x, z, first_age, last_age;
-    df_fire_seat(&sp, first, &x, &z, &first_age);
-    df_fire_seat(&sp, first + n - 1u, &x, &z, &last_age);
-    const df_i32 row = df_age_row(sp.age_lo, sp.age_scale, first_age, &f_first);
-    if (row == df_age_row(sp.age_lo, sp.age_scale, last_age, &f_last)) {
-        const float u0 = tables[(df_i32)sp.map_offset + row], u1 = tables[(df_i32)sp.map_offset + row + 1];
-        __global const float* profile = profiles + sp.profile_offset;
-        const df_i32 shared = df_shared_profile_row(u0, u1, f_first, f_last, sp.profile_size);
-        group_count[g] = shared >= 0 ? df_fire_place_loop(tables, profiles, &sp, first, n, 2, u0, u1, profile[shared],
-                                                          profile[shared + 1], flag)
-                                     : df_fire_place_loop(tables, profiles, &sp, first, n, 1, u0, u1, 0.0f, 0.0f, flag);
-        return;
-    }
+    /* Rows the whole group shares are read once (df_fire_block_rows). */
+    const df_i32 rows = df_fire_block_rows(tables, profiles, &sp, first, n, &u0, &u1, &r0, &r1);
+#else
+    const df_i32 rows = 0;
 #endif
-    group_count[g] = df_fire_place_loop(tables, profiles, &sp, first, n, 0, 0.0f, 0.0f, 0.0f, 0.0f, flag);
+    /* One loop per case, each with only its reads. */
+    group_count[g] = rows == 2   ? df_fire_place_loop(tables, profiles, &sp, first, n, 2, u0, u1, r0, r1, flag)
+                     : rows == 1 ? df_fire_place_loop(tables, profiles, &sp, first, n, 1, u0, u1, r0, r1, flag)
+                                 : df_fire_place_loop(tables, profiles, &sp, first, n, 0, u0, u1, r0, r1, flag);
 }
 
 #if (DF_FIRE_FORM & DF_FIRE_COHERENT)
@@ -135,22 +129,6 @@ __kernel void df_fire_place_groups(__global const df_fire_spline* restrict splin
 #error "DF_STAGE_LANES must be a multiple of DF_STAGE_PAD"
 #endif
 
-/* Where map k of a coherent particle reads: k = 0 places it, k = 1 and 2 are
- * the velocity's maps on this frame and on the previous one (df_fire_velocity). */
-typedef struct {
-    df_i32 lattice, heights, angles;
-    float spacing, length, growth;
-    df_i32 table, frames;
-} df_map_source;
-
-/* The age map that map k's arc fraction comes from; ahead: the age the gas
- * reaches over the frame, not its own (df_fire_velocity). */
-typedef struct {
-    df_i32 map;
-    float lo, scale;
-    df_i32 ahead;
-} df_age_source;
-
 /* A staged pass's columns, [map][lane] or [map][float][lane]. */
 typedef struct {
     float cx[DF_STAGE_LANES], cz[DF_STAGE_LANES];
@@ -167,7 +145,7 @@ typedef struct {
  * fraction, level 2's cells. shared: every lane reads map k's age-map
  * entries arc0[k], arc1[k], read once by the caller. */
 DF_INLINE void df_stage_seats(DF_GLOBAL_CONST float* tables, const df_fire_spline* sp, df_u32 c0,
-                              const df_u32* at, int n, const df_map_source* maps, const df_age_source* ages,
+                              const df_u32* at, int n, const df_fire_map_source* maps, const df_fire_age_source* ages,
                               const float* arc0, const float* arc1, const int shared, df_stage_columns* w)
 {
 #pragma clang loop vectorize_width(DF_FIRE_LANES)
@@ -178,7 +156,7 @@ DF_INLINE void df_stage_seats(DF_GLOBAL_CONST float* tables, const df_fire_splin
         w->cz[j] = cz;
         DF_UNROLL
         for (int k = 0; k < DF_STAGE_MAPS; ++k) {
-            const float age = ages[k].ahead ? gas_age + sp->aging * sp->dt : gas_age;
+            const float age = df_fire_source_age(&ages[k], sp, gas_age);
             float u;
             if (shared) {
                 float f;
@@ -204,7 +182,7 @@ DF_INLINE void df_stage_seats(DF_GLOBAL_CONST float* tables, const df_fire_splin
 
 /* Stage 2: level 2's moves from the fetched cell edges, then where each map's
  * frame rows (and map 0's temperature and age) are. */
-DF_INLINE void df_stage_moves(const df_map_source* maps, float radius, int n, df_stage_columns* w)
+DF_INLINE void df_stage_moves(const df_fire_map_source* maps, float radius, int n, df_stage_columns* w)
 {
 #pragma clang loop vectorize_width(DF_FIRE_LANES)
     for (int j = 0; j < n; ++j) {
@@ -234,7 +212,7 @@ DF_INLINE void df_stage_moves(const df_map_source* maps, float radius, int n, df
 }
 
 /* Lane j's place from map k's fetched frame rows (df_fire_frame_blend). */
-DF_INLINE void df_stage_place(const df_stage_columns* w, int k, int j, const df_map_source* map, float radius,
+DF_INLINE void df_stage_place(const df_stage_columns* w, int k, int j, const df_fire_map_source* map, float radius,
                               float* x, float* y, float* z)
 {
     float rows[2 * DF_FRAME_STRIDE];
@@ -251,22 +229,11 @@ DF_INLINE void df_stage_place(const df_stage_columns* w, int k, int j, const df_
  * before it. */
 DF_INLINE void df_fire_write_staged(DF_GLOBAL_CONST float* restrict tables, df_u32 table_floats,
                                     const df_fire_spline* sp, df_u32 c0, const df_u32* index, int m, df_u32 o,
-                                    __global float* restrict out_x, __global float* restrict out_y,
-                                    __global float* restrict out_z, __global float* restrict out_temperature,
-                                    __global float* restrict out_age, __global float* restrict out_vx,
-                                    __global float* restrict out_vy, __global float* restrict out_vz,
-                                    __global ulong* restrict out_id)
+                                    const df_fire_out* out)
 {
-    const df_map_source now = {(df_i32)sp->turb_offset, sp->turb_heights,         sp->turb_angles,
-                               sp->turb_spacing,        sp->length,               sp->growth,
-                               (df_i32)sp->table_offset, (df_i32)sp->frame_offset};
-    const df_map_source prev = {(df_i32)sp->prev_turb_offset, sp->prev_turb_heights,         sp->prev_turb_angles,
-                                sp->prev_turb_spacing,        sp->prev_length,               sp->prev_growth,
-                                (df_i32)sp->prev_table_offset, (df_i32)sp->prev_frame_offset};
-    const df_map_source maps[3] = {now, now, prev};
-    const df_age_source ages[3] = {{(df_i32)sp->map_offset, sp->age_lo, sp->age_scale, 0},
-                                   {(df_i32)sp->map_offset, sp->age_lo, sp->age_scale, 1},
-                                   {(df_i32)sp->prev_map_offset, sp->prev_age_lo, sp->prev_age_scale, 0}};
+    df_fire_map_source maps[3];
+    df_fire_age_source ages[3];
+    df_fire_sources(sp, maps, ages);
     const float radius = sp->radius;
     const float inv_dt = 1.0f / sp->dt;
     const ulong high = (ulong)sp->spline_id << 32;
@@ -277,24 +244,11 @@ DF_INLINE void df_fire_write_staged(DF_GLOBAL_CONST float* restrict tables, df_u
         const int n = min(DF_STAGE_LANES, m - g);
         const int lanes = (n + DF_STAGE_PAD - 1) & -DF_STAGE_PAD;
         const df_u32* at = index + g;
-        /* Gas age is monotonic in the particle index, so when the pass's first
-         * and last particles share each map's age-map row, its two entries
-         * are read once instead of gathered. */
-        float f, x, z, first_age, last_age;
-        df_fire_seat(sp, c0 + at[0], &x, &z, &first_age);
-        df_fire_seat(sp, c0 + at[n - 1], &x, &z, &last_age);
-        int same_rows = 1;
+        /* When the pass's particles share each map's age-map row, its two
+         * entries are read once instead of gathered (df_fire_pass_rows). */
         float arc0[3], arc1[3];
-        DF_UNROLL
-        for (int k = 0; k < DF_STAGE_MAPS; ++k) {
-            const float ahead = ages[k].ahead ? sp->aging * sp->dt : 0.0f;
-            const float first = ages[k].ahead ? first_age + ahead : first_age;
-            const float last = ages[k].ahead ? last_age + ahead : last_age;
-            const df_i32 row = df_age_row(ages[k].lo, ages[k].scale, first, &f);
-            same_rows = same_rows && row == df_age_row(ages[k].lo, ages[k].scale, last, &f);
-            arc0[k] = tables[ages[k].map + row];
-            arc1[k] = tables[ages[k].map + row + 1];
-        }
+        const df_i32 same_rows =
+            df_fire_pass_rows(tables, sp, ages, DF_STAGE_MAPS, c0 + at[0], c0 + at[n - 1], arc0, arc1);
         if (same_rows)
             df_stage_seats(tables, sp, c0, at, lanes, maps, ages, arc0, arc1, 1, &w);
         else
@@ -331,17 +285,7 @@ DF_INLINE void df_fire_write_staged(DF_GLOBAL_CONST float* restrict tables, df_u
             vy = (ay - by) * inv_dt;
             vz = (az - bz) * inv_dt;
 #endif
-            if (j < n) { /* masked stores */
-                out_x[p] = px;
-                out_y[p] = py;
-                out_z[p] = pz;
-                out_temperature[p] = t;
-                out_age[p] = a;
-                out_vx[p] = vx;
-                out_vy[p] = vy;
-                out_vz[p] = vz;
-                out_id[p] = high | (ulong)(low0 + at[j]);
-            }
+            if (j < n) df_fire_store(out, p, px, py, pz, t, a, vx, vy, vz, high | (ulong)(low0 + at[j])); /* masked */
         }
     }
 }
@@ -374,32 +318,22 @@ __kernel void df_fire_write_groups(__global const df_fire_spline* restrict splin
 #endif
     const uint m = df_compact_flags(flag, n, set_bits, index);
     const uint o = offset[g];
+    const df_fire_out out = {out_x, out_y, out_z, out_temperature, out_age, out_vx, out_vy, out_vz, out_id};
 #if (DF_FIRE_FORM & DF_FIRE_COHERENT)
     if (m == 0u) return;
     for (uint j = m; j < m + DF_STAGE_PAD - 1u; ++j) index[j] = index[m - 1u];
-    df_fire_write_staged(tables, table_floats, &sp, first, index, (int)m, o, out_x, out_y, out_z, out_temperature,
-                         out_age, out_vx, out_vy, out_vz, out_id);
+    df_fire_write_staged(tables, table_floats, &sp, first, index, (int)m, o, &out);
 #else
-    /* The id's high half is the spline's id, its low half the particle index
-     * (coherent) or the candidate's. */
+    /* Redrawn particles: the id's high half is the spline's id, its low half
+     * the candidate's index. */
     const ulong high = (ulong)sp.spline_id << 32;
-    const uint low0 = ((DF_FIRE_FORM & DF_FIRE_COHERENT) ? sp.first : 0u) + first;
 #pragma clang loop vectorize_width(DF_FIRE_LANES) /* as in df_fire_place_groups */
     for (uint j = 0u; j < m; ++j) {
         const uint c = first + index[j];
         float cx, u, cz, gas_age, x, y, z, t, a, vx, vy, vz;
         df_fire_place(tables, profiles, &sp, c, &cx, &u, &cz, &gas_age);
         df_fire_finish(tables, &sp, cx, u, cz, gas_age, &x, &y, &z, &t, &a, &vx, &vy, &vz);
-        const uint p = o + j;
-        out_x[p] = x;
-        out_y[p] = y;
-        out_z[p] = z;
-        out_temperature[p] = t;
-        out_age[p] = a;
-        out_vx[p] = vx;
-        out_vy[p] = vy;
-        out_vz[p] = vz;
-        out_id[p] = high | (ulong)(low0 + index[j]);
+        df_fire_store(&out, o + j, x, y, z, t, a, vx, vy, vz, high | (ulong)c);
     }
 #endif
 }

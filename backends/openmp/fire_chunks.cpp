@@ -57,45 +57,24 @@ __attribute__((flatten)) std::size_t fire_place_block(const float* tables, const
     sp.flags = kFlags;
     df_i32 count = 0;
     if constexpr (kStagedFire && (kFlags & DF_FIRE_COHERENT) != 0) {
-        // A coherent particle's gas age is monotonic in its index, so its
-        // age-map row is too: when the block's first and last candidates
-        // share a row (most blocks: a row spans thousands), every candidate
-        // blends that row's two entries, read once instead of gathered.
-        float f_first, f_last, x, z, first_age, last_age;
-        df_fire_seat(&sp, c0, &x, &z, &first_age);
-        df_fire_seat(&sp, c0 + static_cast<df_u32>(n - 1), &x, &z, &last_age);
-        const df_i32 row = df_age_row(sp.age_lo, sp.age_scale, first_age, &f_first);
-        if (row == df_age_row(sp.age_lo, sp.age_scale, last_age, &f_last)) {
-            const float u0 = tables[df_i32(sp.map_offset) + row];
-            const float u1 = tables[df_i32(sp.map_offset) + row + 1];
-            const float* profile = profiles + sp.profile_offset;
-            // Often the whole block also reads one profile row: then read it once too.
-            const df_i32 shared = df_shared_profile_row(u0, u1, f_first, f_last, sp.profile_size);
-            auto place = [&](auto one_row) {
-                const float r0 = one_row ? profile[shared] : 0.0f;
-                const float r1 = one_row ? profile[shared + 1] : 0.0f;
+        // Rows the whole block shares are read once (df_fire_block_rows).
+        float u0 = 0.0f, u1 = 0.0f, r0 = 0.0f, r1 = 0.0f;
+        const df_i32 rows = df_fire_block_rows(tables, profiles, &sp, c0, static_cast<df_u32>(n), &u0, &u1, &r0, &r1);
+        auto place = [&](auto shared) {
 #pragma omp simd reduction(+ : count)
-                for (int i = 0; i < n; ++i) {
-                    float cx, cz, gas_age, fi;
-                    df_fire_seat(&sp, c0 + static_cast<df_u32>(i), &cx, &cz, &gas_age);
-                    df_age_row(sp.age_lo, sp.age_scale, gas_age, &fi);
-                    const float u = df_arc_between(u0, u1, fi);
-                    df_i32 ok;
-                    if constexpr (decltype(one_row)::value) {
-                        float fp;
-                        df_profile_row(sp.profile_size, u, &fp);
-                        ok = df_fire_inside(r0, r1, fp, cx, cz);
-                    } else {
-                        ok = df_fire_accept(profile, sp.profile_size, cx, u, cz);
-                    }
-                    accepted[i] = static_cast<std::uint8_t>(ok);
-                    count += ok;
-                }
-            };
-            if (shared >= 0)
-                place(std::true_type{});
-            else
-                place(std::false_type{});
+            for (int i = 0; i < n; ++i) {
+                const df_i32 ok = df_fire_place_in_block(profiles, &sp, c0 + static_cast<df_u32>(i),
+                                                         decltype(shared)::value, u0, u1, r0, r1);
+                accepted[i] = static_cast<std::uint8_t>(ok);
+                count += ok;
+            }
+        };
+        if (rows == 2) {
+            place(std::integral_constant<df_i32, 2>{});
+            return static_cast<std::size_t>(count);
+        }
+        if (rows == 1) {
+            place(std::integral_constant<df_i32, 1>{});
             return static_cast<std::size_t>(count);
         }
     }
@@ -115,21 +94,6 @@ __attribute__((flatten)) std::size_t fire_place_block(const float* tables, const
 constexpr int kLanes = 64;
 static_assert(kLanes % 8 == 0, "gather_rows fills columns 8 lanes at a time");
 
-// Where map k of a coherent particle reads: k = 0 places it, k = 1 and 2 are
-// the velocity's maps on this frame and on the previous one (df_fire_velocity).
-struct MapSource {
-    df_i32 lattice, heights, angles;
-    float spacing, length, growth;
-    df_i32 table, frames;
-};
-
-// The age map that map k's arc fraction comes from (df_fire_velocity).
-struct AgeSource {
-    df_i32 map;
-    float lo, scale;
-    bool ahead;  // the age the gas reaches over the frame, not its own
-};
-
 // A staged pass's columns, [map][lane] or [map][float][lane].
 struct StagedColumns {
     static constexpr int kEdge = gathered_width(6);
@@ -147,7 +111,7 @@ struct StagedColumns {
 // Lane j's level-2 move for map k (df_fire_turbulence's second half). Its
 // arrays live here, not in the `omp simd` loop: GCC vectorizes a loop whose
 // body declares arrays only once they come from an inlined call.
-__attribute__((always_inline)) inline void staged_move(const StagedColumns& w, int k, int j, const MapSource& s,
+__attribute__((always_inline)) inline void staged_move(const StagedColumns& w, int k, int j, const df_fire_map_source& s,
                                                        float radius, float* cx, float* u, float* cz)
 {
     float lo[6], hi[6], d[3];
@@ -161,7 +125,7 @@ __attribute__((always_inline)) inline void staged_move(const StagedColumns& w, i
 }
 
 // Lane j's place from map k's fetched rows (df_fire_frame_blend).
-__attribute__((always_inline)) inline void staged_place(const StagedColumns& w, int k, int j, const MapSource& s,
+__attribute__((always_inline)) inline void staged_place(const StagedColumns& w, int k, int j, const df_fire_map_source& s,
                                                         float radius, float* x, float* y, float* z)
 {
     float rows[2 * DF_FRAME_STRIDE];
@@ -193,19 +157,9 @@ __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t
     constexpr bool kVelocity = (kFlags & DF_FIRE_VELOCITY) != 0;
     constexpr bool kTurbulence = (kFlags & DF_FIRE_TURBULENCE) != 0;
     constexpr int kMaps = kVelocity ? 3 : 1;
-    const MapSource now = {df_i32(sp.turb_offset), sp.turb_heights,         sp.turb_angles,
-                           sp.turb_spacing,        sp.length,               sp.growth,
-                           df_i32(sp.table_offset), df_i32(sp.frame_offset)};
-    const MapSource prev = {df_i32(sp.prev_turb_offset), sp.prev_turb_heights,         sp.prev_turb_angles,
-                            sp.prev_turb_spacing,        sp.prev_length,               sp.prev_growth,
-                            df_i32(sp.prev_table_offset), df_i32(sp.prev_frame_offset)};
-    const MapSource maps[3] = {now, now, prev};
-    // Each map's age map, and whether it reads the age the gas reaches over
-    // the frame (the velocity's this-frame map) or the particle's own.
-    const AgeSource ages[3] = {{df_i32(sp.map_offset), sp.age_lo, sp.age_scale, false},
-                               {df_i32(sp.map_offset), sp.age_lo, sp.age_scale, true},
-                               {df_i32(sp.prev_map_offset), sp.prev_age_lo, sp.prev_age_scale, false}};
-    df_i32 row[3];
+    df_fire_map_source maps[3];
+    df_fire_age_source ages[3];
+    df_fire_sources(&sp, maps, ages);
     float arc0[3], arc1[3];
     const float radius = sp.radius;
     const float inv_dt = 1.0f / sp.dt;
@@ -217,20 +171,9 @@ __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t
         const int lanes = std::min(kLanes, m - g);
         const df_u32* at = index + g;
         // 1. The place, the velocity maps' arc fractions, level 2's cells.
-        // Gas age is monotonic in the particle index (fire_place_block), so
-        // when the group's first and last particles share each map's age-map
-        // row, its two entries are read once instead of gathered.
-        float f, x, z, first, last;
-        df_fire_seat(&sp, c0 + at[0], &x, &z, &first);
-        df_fire_seat(&sp, c0 + at[lanes - 1], &x, &z, &last);
-        bool same_rows = true;
-        for (int k = 0; k < kMaps; ++k) {
-            const AgeSource& s = ages[k];
-            row[k] = df_age_row(s.lo, s.scale, s.ahead ? first + sp.aging * sp.dt : first, &f);
-            same_rows = same_rows && row[k] == df_age_row(s.lo, s.scale, s.ahead ? last + sp.aging * sp.dt : last, &f);
-            arc0[k] = tables[s.map + row[k]];
-            arc1[k] = tables[s.map + row[k] + 1];
-        }
+        // When the group's particles share each map's age-map row, its two
+        // entries are read once instead of gathered (df_fire_pass_rows).
+        const bool same_rows = df_fire_pass_rows(tables, &sp, ages, kMaps, c0 + at[0], c0 + at[lanes - 1], arc0, arc1);
         auto place = [&](auto shared_rows) {
 #pragma omp simd
             for (int j = 0; j < lanes; ++j) {
@@ -240,8 +183,8 @@ __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t
                 w.cz[j] = cz;
 #pragma GCC unroll 3
                 for (int k = 0; k < kMaps; ++k) {
-                    const AgeSource& s = ages[k];
-                    const float age = s.ahead ? gas_age + sp.aging * sp.dt : gas_age;
+                    const df_fire_age_source& s = ages[k];
+                    const float age = df_fire_source_age(&s, &sp, gas_age);
                     float u;
                     if constexpr (decltype(shared_rows)::value) {
                         float f;
@@ -252,7 +195,7 @@ __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t
                     }
                     w.u[k][j] = u;
                     if constexpr (kTurbulence) {
-                        const MapSource& m = maps[k];
+                        const df_fire_map_source& m = maps[k];
                         float a, b;
                         const df_i32 lo = m.lattice + df_fire_turbulence_cell(m.heights, m.angles, m.spacing,
                                                                               m.length, cx, u, cz, &a, &b);
@@ -279,7 +222,7 @@ __attribute__((flatten)) void fire_write_staged(const float* tables, std::size_t
         for (int j = 0; j < lanes; ++j) {
 #pragma GCC unroll 3
             for (int k = 0; k < kMaps; ++k) {
-                const MapSource& s = maps[k];
+                const df_fire_map_source& s = maps[k];
                 float cx = w.cx[j], u = w.u[k][j], cz = w.cz[j];
                 if constexpr (kTurbulence) staged_move(w, k, j, s, radius, &cx, &u, &cz);
                 float f;
